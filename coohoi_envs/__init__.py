@@ -1,0 +1,37 @@
+"""coohoi environments: MuJoCo humanoids carrying objects, alone (Gymnasium) and together (PettingZoo).
+
+Importing the package registers the Gymnasium ids (``CooHOI-Carry-v0`` and one per object
+category); ``gymnasium.make_vec(id, num_envs=N)`` gives the batched vector env.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from .config import COOP_DEFAULTS, CarryConfig
+from .scene import PhysicsConfig
+
+__version__ = "0.1.0"
+
+# id suffix → object category, for the single-agent carry family
+SINGLE_AGENT_IDS = {
+    "CooHOI-Carry-v0": "box",
+}
+
+
+def _register() -> None:
+    for env_id, category in SINGLE_AGENT_IDS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point="coohoi_envs.gym_env:CarryEnv",
+            vector_entry_point="coohoi_envs.gym_env:CarryVectorEnv",
+            kwargs={"object": category},
+            disable_env_checker=False,
+        )
+
+
+_register()
+
+__all__ = ["CarryConfig", "PhysicsConfig", "COOP_DEFAULTS", "SINGLE_AGENT_IDS", "__version__"]

@@ -1,0 +1,296 @@
+"""The one batched physics core: B worlds × A humanoids carrying one object each.
+
+Every face (Gymnasium env, vector env, PettingZoo env, TorchRL env) is a thin adapter over
+``CarryCore``. The core steps all worlds in one ``mujoco.batch.Batch`` call, reads the state
+through live bound arrays and computes observations, rewards and terminations with the pure
+functions of ``observations``, ``rewards`` and ``terminations`` — no per-world Python loop.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from . import observations as obs_terms
+from . import rewards, terminations
+from .config import CarryConfig
+from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX, NUM_DOF, action_map, standing_root_height
+from .objects import make_object
+from .resets import EpisodeDraw, sample_episode
+from .rotations import quat_from_yaw, quat_to_mat
+from .scene import build_scene
+
+REASONS = ("", "fall", "kick", "physics")  # termination_reason codes: index into this tuple
+_SCALED_FIELDS = ("geom_size", "geom_pos", "geom_rbound", "geom_aabb")
+
+# A reference-state provider returns, for n resets, humanoid qpos (n, A, 35) and qvel (n, A, 34)
+# relative to a humanoid standing at the origin facing +x, and optionally the object pose in that
+# frame; the motion library supplies it (init="reference" | "mixed").
+ReferenceSampler = Callable[[int, int, np.random.Generator], dict]
+
+
+@dataclass
+class StepResult:
+    """Per-world, per-agent outputs of one control step (arrays over (B, A) or (B,))."""
+
+    obs: np.ndarray  # (B, A, D) float32
+    reward: np.ndarray  # (B, A) float32, r_G (averaged over agents if shared_reward)
+    terms: dict  # name → (B, A) float64: reward_walk, reward_held, reward_carry, reward_face, reward_target
+    terminated: np.ndarray  # (B,) bool
+    truncated: np.ndarray  # (B,) bool
+    reason: np.ndarray  # (B,) int8 index into REASONS
+    success: np.ndarray  # (B,) bool
+    distance: np.ndarray  # (B,) float64
+    amp_obs: np.ndarray  # (B, A, 105) float32
+
+
+class CarryCore:
+    """B independent carry worlds stepped together."""
+
+    def __init__(
+        self,
+        config: CarryConfig,
+        num_worlds: int = 1,
+        nthread: Optional[int] = None,
+        seed: Optional[int] = None,
+        reference_sampler: Optional[ReferenceSampler] = None,
+    ) -> None:
+        if not isinstance(num_worlds, int) or num_worlds < 1:
+            raise ValueError(f"num_worlds must be a positive int, got {num_worlds!r}")
+        if config.init != "default" and reference_sampler is None:
+            raise ValueError(f"init={config.init!r} needs a reference_sampler (a motion library)")
+        self.cfg = config
+        self.B = num_worlds
+        self.A = config.num_agents
+        self.asset = make_object(config.object)
+        self.scene = build_scene(self.asset, self.A, config.physics)
+        self.model = self.scene.model
+        self.idx = self.scene.index
+        self.frame_skip = config.physics.frame_skip
+        self.dt = config.physics.timestep * self.frame_skip
+        self.reference_sampler = reference_sampler
+        if nthread is None:
+            nthread = 1 if num_worlds < 8 else min(2, os.cpu_count() or 1)
+        self.batch = mujoco.batch.Batch(self.model, num_worlds, nthread=nthread, persistent=True)
+        b = self.batch
+        self._qpos, self._qvel, self._ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
+        self._mocap_pos, self._mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
+        self._xpos, self._xquat, self._sensor = b.bind("xpos"), b.bind("xquat"), b.bind("sensordata")
+        self._xmat = b.bind("xmat")
+        self._amap = action_map()
+        self._root_z = standing_root_height()
+
+        # per-world model fields for size and mass randomisation (object and its target marker)
+        geoms = np.concatenate((self.idx.object_geoms, self.idx.target_geoms))
+        self._scaled_geoms = geoms
+        self._geom_base = {f: getattr(self.model, f)[geoms].copy() for f in _SCALED_FIELDS}
+        self._geom_fields = {f: b.expand(f) for f in _SCALED_FIELDS}
+        ob = self.idx.object_body
+        self._body_mass, self._body_inertia, self._body_ipos = b.expand("body_mass"), b.expand("body_inertia"), b.expand("body_ipos")
+        self._base_inertia = self.model.body_inertia[ob] / self.model.body_mass[ob]
+        self._base_ipos = self.model.body_ipos[ob].copy()
+
+        H = len(self.asset.handles)
+        self._h_center = np.stack([h.center for h in self.asset.handles])  # (H, 3)
+        self._h_half = np.stack([h.half_extents for h in self.asset.handles])
+        self._h_mat = np.stack([quat_to_mat(h.quat) for h in self.asset.handles])  # (H, 3, 3)
+        if H < 1:
+            raise ValueError(f"object {self.asset.name!r} has no handles")
+
+        B, A = self.B, self.A
+        self.scale = np.ones(B)
+        self.mass = np.full(B, self.asset.mass)
+        self.handle = np.zeros((B, A), dtype=np.int64)
+        self.target_pos = np.zeros((B, 3))
+        self.target_quat = np.tile([1.0, 0, 0, 0], (B, 1))
+        self.target_mat = np.tile(np.eye(3), (B, 1, 1))
+        self.steps = np.zeros(B, dtype=np.int64)
+        self._warnings = np.zeros(B, dtype=np.int64)
+        self.rng = np.random.default_rng(seed)
+        self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
+        self.obs_dim = obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM + int(config.observe_mass)
+        self.obs_layout = obs_terms.observation_layout(config.observe_mass)
+        self._last: Optional[StepResult] = None
+
+    # ------------------------------------------------------------------ resets
+    def seed(self, seed: Optional[int]) -> None:
+        self.rng = np.random.default_rng(seed)
+        self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
+
+    def reset(self, ids: Optional[np.ndarray] = None, draw: Optional[EpisodeDraw] = None) -> None:
+        """Start new episodes in worlds ``ids`` (all by default), from ``draw`` or a fresh sample."""
+        ids = np.arange(self.B) if ids is None else np.asarray(ids, dtype=np.int64)
+        if ids.size == 0:
+            return
+        n = ids.size
+        d = draw or sample_episode(self.cfg, self.asset, n, self.rng)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._apply_object_params(ids, d.scale, d.mass)
+        self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
+        self.target_pos[ids], self.target_quat[ids] = d.target_pos, d.target_quat
+        self.target_mat[ids] = quat_to_mat(d.target_quat)
+        self.steps[ids] = 0
+
+        qpos = np.tile(self.scene.qpos0, (n, 1))
+        qvel = np.zeros((n, self.model.nv))
+        ix = self.idx
+        for a in range(self.A):
+            r = ix.root_qpos[a]
+            qpos[:, r : r + 2] = d.agent_pos[:, a]
+            qpos[:, r + 2] = self._root_z
+            qpos[:, r + 3 : r + 7] = quat_from_yaw(d.agent_yaw[:, a])
+        o = ix.object_qpos
+        qpos[:, o : o + 3], qpos[:, o + 3 : o + 7] = d.object_pos, d.object_quat
+        if self.reference_sampler is not None and self.cfg.init != "default":
+            self._apply_reference(qpos, qvel, d)
+        self._qpos[ids], self._qvel[ids] = qpos, qvel
+        self._ctrl[ids] = 0.0
+        self._mocap_pos[ids, ix.target_mocap] = d.target_pos
+        self._mocap_quat[ids, ix.target_mocap] = d.target_quat
+        self.batch.forward(ids)
+        self._warnings[ids] = self._warning_totals()[ids]
+
+    def _apply_reference(self, qpos: np.ndarray, qvel: np.ndarray, d: EpisodeDraw) -> None:
+        """Reference-state init hook: filled by the motion library (issue 5)."""
+        raise NotImplementedError("reference-state init arrives with the motion library")
+
+    def _apply_object_params(self, ids: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
+        g = self._scaled_geoms
+        s = scale[:, None, None]
+        for f in _SCALED_FIELDS:
+            base = self._geom_base[f]
+            self._geom_fields[f][ids[:, None], g] = base[None] * (s if base.ndim == 2 else scale[:, None])
+        ob = self.idx.object_body
+        self._body_mass[ids, ob] = mass
+        self._body_inertia[ids, ob] = self._base_inertia[None] * (mass * scale**2)[:, None]
+        self._body_ipos[ids, ob] = self._base_ipos[None] * scale[:, None]
+        self.batch.set_const(ids)
+
+    # ------------------------------------------------------------------ stepping
+    def check_actions(self, actions: np.ndarray) -> np.ndarray:
+        a = np.asarray(actions)
+        if a.shape != (self.B, self.A, NUM_DOF):
+            raise ValueError(f"action shape {a.shape} != expected {(self.B, self.A, NUM_DOF)}")
+        if not np.issubdtype(a.dtype, np.floating) and not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(f"action dtype {a.dtype} is not numeric")
+        if not np.all(np.isfinite(a)):
+            bad = np.argwhere(~np.isfinite(a))[0]
+            raise ValueError(f"action contains NaN/inf (first at index {tuple(bad)}: {a[tuple(bad)]})")
+        return a
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Apply actions (B, A, 28) in [-1, 1] for one control step; physics faults reset their world."""
+        a = np.clip(self.check_actions(actions), -1.0, 1.0)
+        targets = self._amap.offset + self._amap.scale * a  # (B, A, 28)
+        self._ctrl[:, self.idx.ctrl.reshape(-1)] = targets.reshape(self.B, -1)
+        failed = np.zeros(self.B, dtype=bool)
+        try:
+            self.batch.step(nstep=self.frame_skip, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        except mujoco.batch.SimulationError as err:
+            failed[np.asarray(err.args[0] if err.args else [], dtype=np.int64)] = True
+        totals = self._warning_totals()
+        failed |= totals > self._warnings
+        failed |= ~np.isfinite(self._qpos).all(axis=1) | ~np.isfinite(self._qvel).all(axis=1)
+        self._warnings = totals
+        self.steps += 1
+        if failed.any():
+            self.reset(np.flatnonzero(failed))
+        res = self.compute()
+        res.truncated |= failed
+        res.reason[failed] = REASONS.index("physics")
+        res.terminated &= ~failed
+        return res
+
+    def _warning_totals(self) -> np.ndarray:
+        return self.batch.warning[..., 1].sum(axis=1).astype(np.int64)
+
+    # ------------------------------------------------------------------ observation & reward
+    def compute(self, ids: Optional[np.ndarray] = None) -> StepResult:
+        """Observations, rewards and terminations of the current state of worlds ``ids`` (all)."""
+        cfg, ix, A = self.cfg, self.idx, self.A
+        sel = slice(None) if ids is None else np.asarray(ids, dtype=np.int64)
+        xpos, xmat, xquat, sensor = self._xpos[sel], self._xmat[sel], self._xquat[sel], self._sensor[sel]
+        qpos, qvel = self._qpos[sel], self._qvel[sel]
+        scale, mass, handle_ids, steps = self.scale[sel], self.mass[sel], self.handle[sel], self.steps[sel]
+        target_pos, target_quat, target_mat = self.target_pos[sel], self.target_quat[sel], self.target_mat[sel]
+        B = xpos.shape[0]
+        body_pos = xpos[:, ix.body]  # (B, A, 15, 3)
+        body_mat = xmat[:, ix.body].reshape(B, A, -1, 3, 3)
+        body_vel = sensor[:, ix.body_linvel]
+        body_ang = sensor[:, ix.body_angvel]
+        obj_pos = xpos[:, ix.object_body]
+        obj_quat = xquat[:, ix.object_body]
+        obj_mat = xmat[:, ix.object_body].reshape(B, 3, 3)
+        obj_vel = sensor[:, ix.object_linvel]
+        obj_ang = sensor[:, ix.object_angvel]
+        root_pos, root_quat = body_pos[:, :, 0], xquat[:, ix.body[:, 0]]
+        root_vel = body_vel[:, :, 0]
+        c, s_ = obs_terms.heading_cos_sin(root_quat)
+
+        sc = scale[:, None, None]
+        center, half, hmat = self._h_center[handle_ids] * sc, self._h_half[handle_ids] * sc, self._h_mat[handle_ids]
+        rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
+        handle = obs_terms.handle_world_geometry(rep(obj_pos), rep(obj_mat), center, half, hmat, cfg.stand_offset)
+        target = obs_terms.handle_world_geometry(
+            rep(target_pos), rep(target_mat), center, half, hmat, cfg.stand_offset
+        )
+        state = obs_terms.humanoid_state(body_pos, body_mat, body_vel, body_ang, c, s_)
+        task = obs_terms.task_features(root_pos, c, s_, handle, target, rep(obj_vel), rep(obj_ang))
+        if cfg.obs_noise_std > 0:
+            task = task + self._noise_rng.normal(0.0, cfg.obs_noise_std, task.shape)
+        parts = [state, task]
+        if cfg.observe_mass:
+            parts.append(np.broadcast_to(mass[:, None, None], (B, A, 1)))
+        obs = np.concatenate(parts, axis=-1).astype(np.float32)
+
+        rest = self.asset.rest_height * scale
+        is_lifted = terminations.lifted(obj_pos[:, 2], rest, cfg.lift_threshold)
+        is_placed = terminations.placed(obj_pos, target_pos, is_lifted, cfg.place_radius)
+        heading = np.stack((c, s_), axis=-1)
+        hands = body_pos[:, :, list(HAND_INDEX)].mean(axis=2)
+        r_walk = rewards.walk_reward(root_pos, root_vel, heading, handle[3], rep(is_lifted), cfg.target_speed)
+        r_held = rewards.held_reward(hands, handle[1], rep(is_placed))
+        r_carry = rewards.carry_reward(obj_pos, target_pos, obj_quat, target_quat)
+        r_face = rewards.face_reward(root_pos, root_vel, heading, rep(target_pos))
+        # the target term is shared: the object's carry reward and the team's mean face reward
+        r_target = rewards.target_reward(r_carry, r_face.mean(axis=1))
+        r_g = rewards.task_reward(r_walk, r_held, rep(r_carry), r_face.mean(axis=1, keepdims=True))
+        if cfg.shared_reward:
+            r_g = np.broadcast_to(r_g.mean(axis=1, keepdims=True), (B, A))
+        terms = {
+            "reward_walk": r_walk, "reward_held": r_held, "reward_carry": rep(r_carry),
+            "reward_face": r_face, "reward_target": rep(r_target),
+        }
+
+        fall = terminations.fallen(sensor[:, ix.fall_contact], body_pos[:, :, HEAD_INDEX, 2], cfg.fall_head_height)
+        fall = fall.any(axis=1)
+        kick = terminations.kicked(obj_pos, obj_vel, cfg.kick_height, cfg.kick_speed)
+        live = steps >= cfg.termination_grace_steps
+        fall &= live
+        kick &= live & ~fall
+        reason = np.zeros(B, dtype=np.int8)
+        reason[fall] = REASONS.index("fall")
+        reason[kick] = REASONS.index("kick")
+        distance = terminations.distance_to_target(obj_pos, target_pos)
+
+        dof_pos = qpos[:, ix.dof_qpos]
+        dof_vel = qvel[:, ix.dof_qvel]
+        amp = obs_terms.amp_features(
+            root_pos, root_quat, root_vel, body_ang[:, :, 0], dof_pos, dof_vel, body_pos[:, :, list(KEY_BODY_INDEX)]
+        ).astype(np.float32)
+        res = StepResult(
+            obs=obs, reward=r_g.astype(np.float32), terms=terms, terminated=fall | kick,
+            truncated=steps >= cfg.max_episode_steps, reason=reason,
+            success=distance < cfg.success_radius, distance=distance, amp_obs=amp,
+        )
+        self._last = res
+        return res
+
+    def global_state(self, obs: np.ndarray) -> np.ndarray:
+        """Centralised-critic state (B, A·D): all agents' observations in agent order (SPEC §4)."""
+        return obs.reshape(self.B, -1)

@@ -1,0 +1,177 @@
+"""Gymnasium faces over the batched core: ``CarryEnv`` (one world) and ``CarryVectorEnv`` (N).
+
+The vector env runs all N worlds in one process and one ``mujoco.batch.Batch`` call, with
+same-step autoreset: a world that ends is reset inside ``step``; its last observation and info
+are returned under ``info["final_obs"]`` / ``info["final_info"]`` (masks ``_final_obs`` ...).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.utils import EzPickle
+
+from .config import CarryConfig
+from .core import REASONS, CarryCore, StepResult
+from .humanoid import NUM_DOF
+from .render import WorldRenderer
+
+TERM_KEYS = ("reward_walk", "reward_held", "reward_carry", "reward_face", "reward_target")
+
+
+def _spaces(core: CarryCore) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+    obs = gym.spaces.Box(-np.inf, np.inf, shape=(core.obs_dim,), dtype=np.float32)
+    act = gym.spaces.Box(-1.0, 1.0, shape=(NUM_DOF,), dtype=np.float32)
+    return obs, act
+
+
+def world_info(res: StepResult, world: int, agent: int = 0) -> dict[str, Any]:
+    """The info dict of one agent in one world (SPEC §9)."""
+    info: dict[str, Any] = {k: float(res.terms[k][world, agent]) for k in TERM_KEYS}
+    info["reward_task"] = float(res.reward[world, agent])
+    info["success"] = bool(res.success[world])
+    info["distance_to_target"] = float(res.distance[world])
+    info["amp_obs"] = res.amp_obs[world, agent]
+    if res.reason[world]:
+        info["termination_reason"] = REASONS[res.reason[world]]
+    return info
+
+
+def _check_single_action(action: Any) -> np.ndarray:
+    a = np.asarray(action)
+    if a.shape != (NUM_DOF,):
+        raise ValueError(f"action shape {a.shape} != expected ({NUM_DOF},)")
+    return a
+
+
+class CarryEnv(gym.Env, EzPickle):
+    """Single-agent carry (``CooHOI-Carry-v0`` and per-category ids); kwargs are ``CarryConfig`` fields."""
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+
+    def __init__(self, **kwargs: Any) -> None:
+        EzPickle.__init__(self, **kwargs)
+        self.config = CarryConfig.from_kwargs(**kwargs)
+        if self.config.num_agents != 1:
+            raise ValueError(f"CarryEnv is single-agent; num_agents={self.config.num_agents} (use coop_carry_v0)")
+        self.core = CarryCore(self.config, num_worlds=1)
+        self.observation_space, self.action_space = _spaces(self.core)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
+        self.render_mode = self.config.render_mode
+        self._renderer: Optional[WorldRenderer] = None
+
+    @property
+    def obs_layout(self):
+        return self.core.obs_layout
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self.core.seed(seed)
+        self.core.reset()
+        res = self.core.compute()
+        return res.obs[0, 0], world_info(res, 0)
+
+    def step(self, action):
+        a = _check_single_action(action)
+        res = self.core.step(a[None, None])
+        if self.render_mode == "human":
+            self.render()
+        return res.obs[0, 0], float(res.reward[0, 0]), bool(res.terminated[0]), bool(res.truncated[0]), world_info(res, 0)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            self._renderer = WorldRenderer(self.core, self.config.render_width, self.config.render_height)
+        if self.render_mode == "human":
+            self._renderer.show()
+            return None
+        return self._renderer.rgb()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class CarryVectorEnv(VectorEnv, EzPickle):
+    """N carry worlds in one batched core (``gymnasium.make_vec(id, num_envs=N)``)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30, "autoreset_mode": AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int = 1, nthread: Optional[int] = None, **kwargs: Any) -> None:
+        EzPickle.__init__(self, num_envs=num_envs, nthread=nthread, **kwargs)
+        self.config = CarryConfig.from_kwargs(**kwargs)
+        if self.config.num_agents != 1:
+            raise ValueError(f"CarryVectorEnv is single-agent; num_agents={self.config.num_agents}")
+        self.num_envs = num_envs
+        self.core = CarryCore(self.config, num_worlds=num_envs, nthread=nthread)
+        self.single_observation_space, self.single_action_space = _spaces(self.core)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
+        self.render_mode = self.config.render_mode
+        self._renderer: Optional[WorldRenderer] = None
+
+    @property
+    def obs_layout(self):
+        return self.core.obs_layout
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self.core.seed(seed)
+        self.core.reset()
+        res = self.core.compute()
+        return res.obs[:, 0], self._infos(res)
+
+    def step(self, actions):
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs, NUM_DOF):
+            raise ValueError(f"actions shape {a.shape} != expected {(self.num_envs, NUM_DOF)}")
+        res = self.core.step(a[:, None])
+        done = res.terminated | res.truncated
+        infos = self._infos(res)
+        obs = res.obs[:, 0]
+        if done.any():
+            ids = np.flatnonzero(done)
+            infos["final_obs"] = np.where(done[:, None], obs, 0.0).astype(np.float32)
+            infos["_final_obs"] = done
+            infos["final_info"] = self._infos(res)
+            infos["_final_info"] = done
+            self.core.reset(ids)
+            fresh = self.core.compute(ids)
+            obs = obs.copy()
+            obs[ids] = fresh.obs[:, 0]
+            for k, v in self._infos(fresh).items():
+                if not k.endswith("termination_reason"):
+                    infos[k][ids] = v
+        return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
+
+    def _infos(self, res: StepResult) -> dict[str, Any]:
+        info: dict[str, Any] = {k: res.terms[k][:, 0].copy() for k in TERM_KEYS}
+        info["reward_task"] = res.reward[:, 0].copy()
+        info["success"] = res.success.copy()
+        info["distance_to_target"] = res.distance.copy()
+        info["amp_obs"] = res.amp_obs[:, 0].copy()
+        reasons = np.array([REASONS[r] for r in res.reason], dtype=object)
+        info["termination_reason"] = reasons
+        info["_termination_reason"] = res.reason > 0
+        return info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = WorldRenderer(self.core, self.config.render_width, self.config.render_height)
+        return self._renderer.rgb()
+
+    def close_extras(self, **kwargs):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,80 @@
+"""Episode initial conditions (SPEC §3): vectorised samplers over the worlds being reset."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import CarryConfig
+from .objects import ObjectAsset, assign_handles
+from .rotations import quat_from_yaw, quat_rotate
+
+MIN_CLEARANCE = 0.45  # humanoid spawn distance from the object's footprint, m
+MIN_AGENT_GAP = 0.8  # between humanoids at spawn, m
+SPAWN_TRIES = 8
+
+
+@dataclass
+class EpisodeDraw:
+    """Random draws of one reset for n worlds × A agents."""
+
+    scale: np.ndarray  # (n,)
+    mass: np.ndarray  # (n,)
+    handle: np.ndarray  # (n, A) handle indices
+    object_pos: np.ndarray  # (n, 3)
+    object_quat: np.ndarray  # (n, 4)
+    target_pos: np.ndarray  # (n, 3)
+    target_quat: np.ndarray  # (n, 4)
+    agent_pos: np.ndarray  # (n, A, 2) xy of each root
+    agent_yaw: np.ndarray  # (n, A)
+
+
+def _uniform(rng: np.random.Generator, bounds: tuple[float, float], shape) -> np.ndarray:
+    lo, hi = bounds
+    return rng.uniform(lo, hi, size=shape) if hi > lo else np.full(shape, float(lo))
+
+
+def sample_episode(cfg: CarryConfig, asset: ObjectAsset, n: int, rng: np.random.Generator) -> EpisodeDraw:
+    A = cfg.num_agents
+    scale = _uniform(rng, cfg.size_scale, n)
+    mass = _uniform(rng, cfg.mass, n)
+    fixed = assign_handles(asset, A)
+    if fixed is None:
+        handle = rng.integers(0, len(asset.handles), size=(n, A))
+    else:
+        handle = np.broadcast_to(np.array(fixed), (n, A)).copy()
+
+    rest = asset.rest_height * scale
+    obj_yaw = _uniform(rng, cfg.object_yaw, n)
+    object_quat = quat_from_yaw(obj_yaw)
+    object_pos = np.stack((np.zeros(n), np.zeros(n), rest), axis=-1)
+
+    t_dir = rng.uniform(-np.pi, np.pi, n)
+    t_dist = _uniform(rng, cfg.target_distance, n)
+    target_pos = np.stack((t_dist * np.cos(t_dir), t_dist * np.sin(t_dir), rest), axis=-1)
+    target_quat = quat_from_yaw(_uniform(rng, cfg.target_yaw, n))
+
+    footprint = np.linalg.norm(asset.half_extents[:2]) * scale  # (n,)
+    dist = np.maximum(_uniform(rng, cfg.agent_distance, (n, A)), (footprint + MIN_CLEARANCE)[:, None])
+    if A == 1:
+        base_dir = np.zeros((n, A))
+        spread = np.pi
+    else:
+        # each agent starts on the side of its own handle: outward normal of the handle face
+        hx = np.stack([quat_rotate(asset.handles[h].quat, np.array([1.0, 0, 0])) for h in range(len(asset.handles))])
+        outward = -quat_rotate(object_quat[:, None, :], hx[handle])
+        base_dir = np.arctan2(outward[..., 1], outward[..., 0])
+        spread = np.pi / 3
+    theta = base_dir + rng.uniform(-spread, spread, (n, A))
+    agent_pos = np.stack((dist * np.cos(theta), dist * np.sin(theta)), axis=-1)
+    if A > 1:
+        for _ in range(SPAWN_TRIES):
+            gaps = np.linalg.norm(agent_pos[:, :, None] - agent_pos[:, None, :], axis=-1) + np.eye(A) * 1e9
+            bad = gaps.min(axis=(1, 2)) < MIN_AGENT_GAP
+            if not bad.any():
+                break
+            theta[bad] = base_dir[bad] + rng.uniform(-spread, spread, (int(bad.sum()), A))
+            agent_pos[bad] = np.stack((dist[bad] * np.cos(theta[bad]), dist[bad] * np.sin(theta[bad])), axis=-1)
+    agent_yaw = _uniform(rng, cfg.agent_yaw, (n, A))
+    return EpisodeDraw(scale, mass, handle, object_pos, object_quat, target_pos, target_quat, agent_pos, agent_yaw)
