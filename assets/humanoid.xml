@@ -14,16 +14,16 @@
 
   <default>
     <default class="humanoid">
-      <joint type="hinge" limited="true" armature="0.02" damping="1" solimplimit="0 0.99 0.01"/>
+      <joint type="hinge" limited="true" armature="0.02" damping="5" solimplimit="0 0.99 0.01"/>
       <geom type="capsule" condim="3" friction="1 0.05 0.05" group="1" rgba="0.85 0.62 0.45 1"/>
-      <position ctrllimited="false" forcelimited="false"/>
-      <default class="abdomen"><joint armature="0.025"/><position kp="1000" kv="100"/></default>
-      <default class="neck"><joint armature="0.017"/><position kp="100" kv="10"/></default>
-      <default class="shoulder"><joint armature="0.02"/><position kp="400" kv="40"/></default>
-      <default class="elbow"><joint armature="0.015"/><position kp="300" kv="30"/></default>
-      <default class="hip"><joint armature="0.03"/><position kp="500" kv="50"/></default>
-      <default class="knee"><joint armature="0.03"/><position kp="500" kv="50"/></default>
-      <default class="ankle"><joint armature="0.01"/><position kp="400" kv="40"/></default>
+      <position ctrllimited="false" forcelimited="true"/>
+      <default class="abdomen"><joint armature="0.025"/><position kp="1000" kv="100" forcerange="-200 200"/></default>
+      <default class="neck"><joint armature="0.03"/><position kp="100" kv="10" forcerange="-50 50"/></default>
+      <default class="shoulder"><joint armature="0.02"/><position kp="400" kv="40" forcerange="-150 150"/></default>
+      <default class="elbow"><joint armature="0.015"/><position kp="300" kv="30" forcerange="-150 150"/></default>
+      <default class="hip"><joint armature="0.03"/><position kp="500" kv="50" forcerange="-300 300"/></default>
+      <default class="knee"><joint armature="0.03"/><position kp="500" kv="50" forcerange="-300 300"/></default>
+      <default class="ankle"><joint armature="0.05"/><position kp="400" kv="40" forcerange="-150 150"/></default>
       <default class="hand">
         <!-- elliptic cone + condim 4 + torsional friction 0.03 + mu 5: the measured grasp recipe -->
         <geom type="sphere" size="0.04" condim="4" friction="5 0.03 0.0001" priority="1" rgba="0.9 0.7 0.55 1"/>

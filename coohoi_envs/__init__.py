@@ -6,10 +6,18 @@ category); ``gymnasium.make_vec(id, num_envs=N)`` gives the batched vector env.
 
 from __future__ import annotations
 
-import gymnasium as gym
+import os
+import sys
 
-from .config import COOP_DEFAULTS, CarryConfig
-from .scene import PhysicsConfig
+# Headless Linux: offscreen rendering through EGL unless the user chose a GL backend.
+# (MuJoCo reads MUJOCO_GL when it is first imported, so this must precede that import.)
+if sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and "MUJOCO_GL" not in os.environ:
+    os.environ["MUJOCO_GL"] = "egl"
+
+import gymnasium as gym  # noqa: E402
+
+from .config import COOP_DEFAULTS, CarryConfig  # noqa: E402
+from .scene import PhysicsConfig  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -1,0 +1,51 @@
+"""Physics you can trust (issue 2 part 7-8): random actions never produce NaN or MuJoCo
+warnings; a forced fault truncates only its own world, which then resets cleanly."""
+
+import numpy as np
+
+from coohoi_envs.config import CarryConfig
+from coohoi_envs.core import REASONS, CarryCore
+
+
+def test_ten_thousand_random_action_steps_without_nan_or_warning():
+    B, T = 16, 625  # 10 000 control steps (40 000 physics steps) in all
+    core = CarryCore(CarryConfig(max_episode_steps=10_000), num_worlds=B, seed=0)
+    core.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(T):
+        res = core.step(rng.uniform(-1, 1, (B, 1, 28)))
+        assert not np.any(res.reason == REASONS.index("physics"))
+        assert np.all(np.isfinite(res.obs))
+    assert core._warning_totals().sum() == 0
+    assert np.all(np.isfinite(core._qpos)) and np.all(np.isfinite(core._qvel))
+
+
+def test_forced_fault_truncates_only_that_world_and_resets_it():
+    cfg = CarryConfig()
+    a = CarryCore(cfg, num_worlds=3, seed=4)
+    b = CarryCore(cfg, num_worlds=3, seed=4)
+    a.reset()
+    b.reset()
+    act = np.random.default_rng(1).uniform(-0.3, 0.3, (3, 1, 28))
+    for _ in range(3):
+        a.step(act)
+        b.step(act)
+    a._qvel[1, :] = 1e30  # a blow-up in world 1 only
+    ra, rb = a.step(act), b.step(act)
+    assert ra.truncated.tolist() == [False, True, False]
+    assert REASONS[ra.reason[1]] == "physics" and not ra.terminated[1]
+    np.testing.assert_array_equal(ra.obs[[0, 2]], rb.obs[[0, 2]])  # the other worlds are untouched
+    assert a.steps[1] == 0 and np.all(np.isfinite(ra.obs[1]))
+    # world 1 restarted from a standing pose and keeps stepping normally
+    assert 0.8 < ra.obs[1, 0, 0] < 1.0
+    nxt = a.step(act)
+    assert not nxt.truncated[1] and np.all(np.isfinite(nxt.obs))
+
+
+def test_nan_state_is_a_physics_fault():
+    core = CarryCore(CarryConfig(), num_worlds=2, seed=0)
+    core.reset()
+    core._qpos[0, 10] = np.nan
+    res = core.step(np.zeros((2, 1, 28)))
+    assert REASONS[res.reason[0]] == "physics" and res.truncated[0] and not res.truncated[1]
+    assert np.all(np.isfinite(res.obs))
