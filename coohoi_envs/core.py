@@ -230,14 +230,14 @@ class CarryCore:
         obj_ang = sensor[:, ix.object_angvel]
         root_pos, root_quat = body_pos[:, :, 0], xquat[:, ix.body[:, 0]]
         root_vel = body_vel[:, :, 0]
-        c, s_ = obs_terms.heading_cos_sin(root_quat)
+        c, s_ = obs_terms.heading_from_mat(body_mat[:, :, 0])
 
         sc = scale[:, None, None]
         center, half, hmat = self._h_center[handle_ids] * sc, self._h_half[handle_ids] * sc, self._h_mat[handle_ids]
         rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
-        handle = obs_terms.handle_world_geometry(rep(obj_pos), rep(obj_mat), center, half, hmat, cfg.stand_offset)
+        handle = obs_terms.handle_world_geometry(obj_pos[:, None], obj_mat[:, None], center, half, hmat, cfg.stand_offset)
         target = obs_terms.handle_world_geometry(
-            rep(target_pos), rep(target_mat), center, half, hmat, cfg.stand_offset
+            target_pos[:, None], target_mat[:, None], center, half, hmat, cfg.stand_offset
         )
         state = obs_terms.humanoid_state(body_pos, body_mat, body_vel, body_ang, c, s_)
         task = obs_terms.task_features(root_pos, c, s_, handle, target, rep(obj_vel), rep(obj_ang))
@@ -253,13 +253,13 @@ class CarryCore:
         is_placed = terminations.placed(obj_pos, target_pos, is_lifted, cfg.place_radius)
         heading = np.stack((c, s_), axis=-1)
         hands = body_pos[:, :, list(HAND_INDEX)].mean(axis=2)
-        r_walk = rewards.walk_reward(root_pos, root_vel, heading, handle[3], rep(is_lifted), cfg.target_speed)
-        r_held = rewards.held_reward(hands, handle[1], rep(is_placed))
+        r_walk = rewards.walk_reward(root_pos, root_vel, heading, handle[3], is_lifted[:, None], cfg.target_speed)
+        r_held = rewards.held_reward(hands, handle[1], is_placed[:, None])
         r_carry = rewards.carry_reward(obj_pos, target_pos, obj_quat, target_quat)
-        r_face = rewards.face_reward(root_pos, root_vel, heading, rep(target_pos))
+        r_face = rewards.face_reward(root_pos, root_vel, heading, target_pos[:, None])
         # the target term is shared: the object's carry reward and the team's mean face reward
         r_target = rewards.target_reward(r_carry, r_face.mean(axis=1))
-        r_g = rewards.task_reward(r_walk, r_held, rep(r_carry), r_face.mean(axis=1, keepdims=True))
+        r_g = rewards.task_reward(r_walk, r_held, r_carry[:, None], r_face.mean(axis=1, keepdims=True))
         if cfg.shared_reward:
             r_g = np.broadcast_to(r_g.mean(axis=1, keepdims=True), (B, A))
         terms = {
@@ -281,7 +281,8 @@ class CarryCore:
         dof_pos = qpos[:, ix.dof_qpos]
         dof_vel = qvel[:, ix.dof_qvel]
         amp = obs_terms.amp_features(
-            root_pos, root_quat, root_vel, body_ang[:, :, 0], dof_pos, dof_vel, body_pos[:, :, list(KEY_BODY_INDEX)]
+            root_pos, root_quat, root_vel, body_ang[:, :, 0], dof_pos, dof_vel, body_pos[:, :, list(KEY_BODY_INDEX)],
+            heading=(c, s_),
         ).astype(np.float32)
         res = StepResult(
             obs=obs, reward=r_g.astype(np.float32), terms=terms, terminated=fall | kick,

@@ -19,6 +19,7 @@ from .core import REASONS, CarryCore, StepResult
 from .humanoid import NUM_DOF
 from .render import WorldRenderer
 
+_REASON_NAMES = np.array(REASONS, dtype=object)
 TERM_KEYS = ("reward_walk", "reward_held", "reward_carry", "reward_face", "reward_target")
 
 
@@ -159,8 +160,7 @@ class CarryVectorEnv(VectorEnv, EzPickle):
         info["success"] = res.success.copy()
         info["distance_to_target"] = res.distance.copy()
         info["amp_obs"] = res.amp_obs[:, 0].copy()
-        reasons = np.array([REASONS[r] for r in res.reason], dtype=object)
-        info["termination_reason"] = reasons
+        info["termination_reason"] = _REASON_NAMES[res.reason]
         info["_termination_reason"] = res.reason > 0
         return info
 

@@ -59,6 +59,14 @@ def heading_cos_sin(root_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.cos(yaw), np.sin(yaw)
 
 
+def heading_from_mat(root_mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of the yaw of root rotation matrices (..., 3, 3): the x-axis's xy direction."""
+    x, y = root_mat[..., 0, 0], root_mat[..., 1, 0]
+    n = np.hypot(x, y)
+    n = np.where(n > 1e-9, n, 1.0)  # x-axis vertical: any heading will do, keep it finite
+    return x / n, y / n
+
+
 def heading_direction(root_quat: np.ndarray) -> np.ndarray:
     """Unit xy facing of the root, (..., 2)."""
     c, s = heading_cos_sin(root_quat)
@@ -182,6 +190,7 @@ def amp_features(
     dof_pos: np.ndarray,
     dof_vel: np.ndarray,
     key_body_pos: np.ndarray,
+    heading: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """AMP discriminator features of one frame (..., 105), SPEC §4.
 
@@ -189,8 +198,9 @@ def amp_features(
     angular velocity (3 + 3), joint rotations (48 + 4), joint velocities (28), local positions of
     the hands and feet (12, order right hand, left hand, right foot, left foot).
     The same function serves the simulator (``info["amp_obs"]``) and motion clips.
+    ``heading``: the root yaw's (cos, sin) when the caller already has them.
     """
-    c, s = heading_cos_sin(root_quat)
+    c, s = heading if heading is not None else heading_cos_sin(root_quat)
     lead = root_pos.shape[:-1]
     tn = quat_to_tan_norm(root_quat).reshape(*lead, 2, 3)
     vecs = np.concatenate(

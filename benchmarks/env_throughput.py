@@ -1,0 +1,87 @@
+"""Vector-env throughput against the raw physics it steps (issue 2, docs/benchmarks.md).
+
+For each N: steps/s of ``gymnasium.make_vec("CooHOI-Carry-v0", num_envs=N)`` with random
+actions, the time spent inside ``Batch.step`` during that same run (same states), and a raw
+``mujoco.batch.Batch`` of the same model, substeps and threads stepping from the same reset
+with the same controls. Prints env-cost / physics-cost.
+
+    python benchmarks/env_throughput.py [--sizes 1 16 64 256] [--steps 300] [--nthread 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import gymnasium as gym
+import mujoco
+import mujoco.batch
+import numpy as np
+
+import coohoi_envs  # noqa: F401
+
+
+def bench(n: int, steps: int, nthread: int, seed: int = 0) -> dict[str, float]:
+    venv = gym.make_vec("CooHOI-Carry-v0", num_envs=n, nthread=nthread)
+    venv.reset(seed=seed)
+    core = venv.unwrapped.core
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, (steps, n, 28)).astype(np.float32)
+
+    # raw physics: a fresh batch of the same model started from the env's reset state
+    raw = mujoco.batch.Batch(core.model, n, nthread=core.batch.nthread, persistent=True)
+    raw.bind("qpos")[:] = core._qpos
+    raw.bind("qvel")[:] = core._qvel
+    raw.bind("mocap_pos")[:] = core._mocap_pos
+    raw.forward()
+    raw_ctrl = raw.bind("ctrl")
+    amap = core._amap
+    cols = core.idx.ctrl.reshape(-1)
+    targets = (amap.offset + amap.scale * actions[:, :, None, :]).reshape(steps, n, -1)
+    t0 = time.perf_counter()
+    for k in range(steps):
+        raw_ctrl[:, cols] = targets[k]
+        raw.step(nstep=core.frame_skip, stage=mujoco.mjtStage.mjSTAGE_VEL)
+    raw_s = time.perf_counter() - t0
+
+    inner = [0.0]
+    step = core.batch.step
+
+    def timed(*a, **kw):
+        t = time.perf_counter()
+        step(*a, **kw)
+        inner[0] += time.perf_counter() - t
+
+    core.batch.step = timed
+    t0 = time.perf_counter()
+    for k in range(steps):
+        venv.step(actions[k])
+    env_s = time.perf_counter() - t0
+    venv.close()
+    return {
+        "N": n,
+        "env_sps": n * steps / env_s,
+        "raw_sps": n * steps / raw_s,
+        "ratio_raw": env_s / raw_s,
+        "ratio_inrun": env_s / inner[0],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--nthread", type=int, default=min(2, os.cpu_count() or 1))
+    args = ap.parse_args()
+    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}, "
+          f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each)")
+    print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}")
+    for n in args.sizes:
+        r = bench(n, args.steps, args.nthread)
+        print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}")
+
+
+if __name__ == "__main__":
+    main()
