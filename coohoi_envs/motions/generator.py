@@ -1,0 +1,287 @@
+"""Reproducible procedural reference clips (``coohoi motions build``).
+
+Design: a root trajectory (xy, yaw, height, lateral sway over the stance foot) drives a footstep
+plan; stance feet stay flat and fixed on the floor, swing feet lift vertically before moving (so
+a foot near the floor never slides); legs and, for box clips, arms are solved with analytic IK.
+Everything is closed-form numpy, so the output is bit-for-bit reproducible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..humanoid import DOF_NAMES, action_map
+from .clip import MotionClip
+from .ik import (HIP_OFFSET, LOWER_ARM, PELVIS_TO_TORSO, SHIN, SHOULDER_OFFSET, THIGH, UPPER_ARM,
+                 euler_xyz, two_link_ik)
+
+FPS = 30.0
+ANKLE_HEIGHT = 0.05  # foot body origin above the floor when the foot box is flat on it
+BOX_SIZE = 0.5
+HAND_RADIUS = 0.04
+DOF = {n: i for i, n in enumerate(DOF_NAMES)}
+
+
+def _euler(r: Rotation, joint: str) -> np.ndarray:
+    am, i = action_map(), DOF[f"{joint}_x"]
+    return euler_xyz(r, am.low[i : i + 3], am.high[i : i + 3])
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Steady gait parameters; velocities are in the heading frame."""
+
+    forward: float = 1.0  # m/s
+    lateral: float = 0.0  # m/s, + = left
+    yaw_rate: float = 0.0  # rad/s
+    step_time: float = 0.5  # s per step (half a cycle)
+    double_support: float = 0.12  # s
+    stance_width: float = 0.1  # lateral foot offset from the root line
+    lift: float = 0.08  # swing foot clearance
+    height: float = 0.82  # pelvis height
+    bob: float = 0.01  # pelvis vertical oscillation (highest at mid-stance)
+    sway: float = 0.025  # pelvis lateral shift towards the stance foot
+    arm_swing: float = 0.25  # shoulder flexion amplitude, rad
+    foot_back: float = 0.045  # footprints this far behind the root line: COM over the foot centre
+
+
+def _rot(axis: str, angles: np.ndarray) -> Rotation:
+    """Per-frame rotations about one axis (scipy wants (T, 1) angles)."""
+    return Rotation.from_euler(axis, np.asarray(angles, dtype=np.float64).reshape(-1, 1))
+
+
+def _smooth(x: np.ndarray) -> np.ndarray:
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * x * (10 + x * (6 * x - 15))
+
+
+def _root_path(g: Gait, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Root xy (T, 2) and yaw (T,) of the steady motion, defined for any t (also t < 0)."""
+    yaw = g.yaw_rate * t
+    if abs(g.yaw_rate) < 1e-9:
+        xy = np.stack((g.forward * t, g.lateral * t), axis=1)
+    else:  # constant body-frame velocity while turning: an arc
+        w = g.yaw_rate
+        xy = np.stack(((g.forward * np.sin(w * t) - g.lateral * (1 - np.cos(w * t))) / w,
+                       (g.forward * (1 - np.cos(w * t)) + g.lateral * np.sin(w * t)) / w), axis=1)
+    return xy, yaw
+
+
+def _foot_track(g: Gait, t: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """Ankle position (T, 3) and yaw (T,) of one foot."""
+    period = 2 * g.step_time
+    swing = g.step_time - g.double_support
+    s0 = 0.0 if side == "right" else g.step_time
+    lat = -g.stance_width if side == "right" else g.stance_width
+    k = np.floor((t - s0) / period)
+    tau = t - s0 - k * period
+
+    def footprint(j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        mid = s0 + j * period + 0.5 * (swing + period)  # mid-stance after landing j
+        xy, yaw = _root_path(g, mid)
+        off = np.stack((-np.sin(yaw) * lat - np.cos(yaw) * g.foot_back, np.cos(yaw) * lat - np.sin(yaw) * g.foot_back), axis=1)
+        return xy + off, yaw
+
+    p_prev, y_prev = footprint(k - 1)
+    p_next, y_next = footprint(k)
+    s = np.where(tau < swing, tau / swing, 1.0)
+    u = _smooth((s - 0.2) / 0.6)[:, None]  # horizontal motion only once the foot is up (> 4 cm)
+    xy = p_prev + (p_next - p_prev) * u
+    yaw = y_prev + (y_next - y_prev) * u[:, 0]
+    z = ANKLE_HEIGHT + g.lift * np.sin(np.pi * s) * (tau < swing)
+    return np.concatenate((xy, z[:, None]), axis=1), yaw
+
+
+@dataclass
+class Frames:
+    """Per-frame targets: root pose, torso lean, feet, optional hands; solved by ``solve``."""
+
+    root_pos: np.ndarray  # (T, 3)
+    yaw: np.ndarray  # (T,)
+    feet: dict  # side -> (ankle pos (T, 3), yaw (T,))
+    pelvis_pitch: np.ndarray | float = 0.0
+    abdomen_pitch: np.ndarray | float = 0.05
+    hands: dict | None = None  # side -> hand targets (T, 3); None: swinging arms
+    arm_phase: np.ndarray | None = None  # (T,) in [-1, 1], + = right arm forward
+    arm_swing: float = 0.0
+
+
+def solve(f: Frames) -> tuple[np.ndarray, np.ndarray]:
+    """IK for all frames → (root_quat wxyz (T, 4), dof_pos (T, 28))."""
+    t = len(f.yaw)
+    dof = np.zeros((t, len(DOF_NAMES)))
+    pitch = np.broadcast_to(np.asarray(f.pelvis_pitch, float), (t,))
+    heading = _rot("z", f.yaw)
+    pelvis = heading * _rot("y", pitch)
+    for side in ("right", "left"):
+        hip = f.root_pos + pelvis.apply(HIP_OFFSET[side])
+        ankle, fyaw = f.feet[side]
+        foot_heading = _rot("z", fyaw)
+        knee_pole = foot_heading.apply([1.0, 0.0, 0.0])
+        r_hip, knee = two_link_ik(hip, pelvis, ankle, THIGH, SHIN, knee_pole, +1.0)
+        dof[:, DOF[f"{side}_hip_x"]:DOF[f"{side}_hip_z"] + 1] = _euler(r_hip, f"{side}_hip")
+        dof[:, DOF[f"{side}_knee"]] = knee
+        shin = pelvis * r_hip * _rot("y", knee)
+        dof[:, DOF[f"{side}_ankle_x"]:DOF[f"{side}_ankle_z"] + 1] = _euler(shin.inv() * foot_heading, f"{side}_ankle")
+    abd = np.broadcast_to(np.asarray(f.abdomen_pitch, float), (t,))
+    dof[:, DOF["abdomen_y"]] = abd
+    dof[:, DOF["neck_y"]] = -0.4 * (abd + pitch)  # keep the gaze roughly level
+    torso = pelvis * _rot("y", abd)
+    torso_pos = f.root_pos + pelvis.apply(PELVIS_TO_TORSO)
+    for side, s in (("right", -1.0), ("left", 1.0)):
+        sl = slice(DOF[f"{side}_shoulder_x"], DOF[f"{side}_shoulder_z"] + 1)
+        if f.hands is None:
+            phase = f.arm_phase if f.arm_phase is not None else np.zeros(t)
+            dof[:, sl] = np.stack((np.full(t, s * 0.12), s * f.arm_swing * phase, np.zeros(t)), axis=1)
+            dof[:, DOF[f"{side}_elbow"]] = -0.35 - 0.15 * np.abs(phase)
+            continue
+        shoulder = torso_pos + torso.apply(SHOULDER_OFFSET[side])
+        # Elbows out and down, so the forearms stay clear of the box's top edges (SPEC §2).
+        pole = heading.apply(np.array([-0.2, s * 1.0, -0.6]))
+        r_sh, elbow = two_link_ik(shoulder, torso, f.hands[side], UPPER_ARM, LOWER_ARM, pole, -1.0)
+        dof[:, sl] = _euler(r_sh, f"{side}_shoulder")
+        dof[:, DOF[f"{side}_elbow"]] = elbow
+    return pelvis.as_quat(scalar_first=True), dof
+
+
+def _times(duration: float) -> np.ndarray:
+    return np.arange(int(round(duration * FPS)) + 1) / FPS
+
+
+def _gait_frames(g: Gait, t: np.ndarray) -> Frames:
+    xy, yaw = _root_path(g, t)
+    feet = {s: _foot_track(g, t, s) for s in ("right", "left")}
+    # phase = +1 at the left foot's mid-swing, when the right foot alone carries the body.
+    swing = g.step_time - g.double_support
+    phase = np.cos(2 * np.pi * (t - (g.step_time + 0.5 * swing)) / (2 * g.step_time))  # +1: right stance
+    side = np.stack((-np.sin(yaw), np.cos(yaw)), axis=1)
+    xy = xy - side * (g.sway * phase)[:, None]
+    z = g.height + g.bob * np.cos(2 * np.pi * (t - 0.5 * swing - g.step_time) / g.step_time)
+    root = np.concatenate((xy, z[:, None]), axis=1)
+    return Frames(root, yaw, feet, arm_phase=phase, arm_swing=g.arm_swing, abdomen_pitch=0.05 * np.sign(g.forward))
+
+
+def _clip(name: str, f: Frames, tags: tuple[str, ...], box: tuple[np.ndarray, np.ndarray] | None = None) -> MotionClip:
+    quat, dof = solve(f)
+    kw = {}
+    if box is not None:
+        kw = dict(object_pos=box[0], object_quat=box[1], object_size=np.full(3, BOX_SIZE))
+    return MotionClip(fps=FPS, root_pos=f.root_pos, root_quat=quat, dof_pos=dof, name=name,
+                      source="coohoi.motions.generator", tags=tags, **kw)
+
+
+def walk_clip(name: str, g: Gait, duration: float = 4.0, tags: tuple[str, ...] = ("walk",)) -> MotionClip:
+    return _clip(name, _gait_frames(g, _times(duration)), tags)
+
+
+# ---- box clips --------------------------------------------------------------------------------
+CARRY_BOX = np.array([0.42, 0.0, 0.94])  # box centre in the heading frame (z absolute) while carried
+GRASP_Z = 0.16  # hands this far above the box centre on its side faces
+
+
+def _hands_on_box(centre: np.ndarray, yaw: np.ndarray, squeeze: float = 0.0) -> dict:
+    half = 0.5 * BOX_SIZE + HAND_RADIUS - squeeze
+    rot = _rot("z", yaw)
+    return {s: centre + rot.apply(np.array([0.0, sgn * half, GRASP_Z])) for s, sgn in (("right", -1.0), ("left", 1.0))}
+
+
+def carry_clip(name: str, g: Gait, duration: float = 4.0) -> MotionClip:
+    t = _times(duration)
+    f = _gait_frames(g, t)
+    rot = _rot("z", f.yaw)
+    # The box rides with the pelvis (bob and sway included); hands stay on its faces.
+    centre = f.root_pos + rot.apply(CARRY_BOX * [1, 1, 0]) + np.array([0, 0, CARRY_BOX[2] - g.height])
+    f.hands = _hands_on_box(centre, f.yaw)
+    f.abdomen_pitch = -0.05
+    quat = rot.as_quat(scalar_first=True)
+    return _clip(name, f, ("carry", "hoi"), (centre, quat))
+
+
+def pickup_clip(name: str = "pick_up", duration: float = 4.0) -> MotionClip:
+    """Stand behind a box on the floor, squat and lean, grasp, stand up holding it."""
+    t = _times(duration)
+    n = len(t)
+    yaw = np.zeros(n)
+    # Key times: reach down 0.3–1.6 s, grasp 1.6–1.9 s, lift 1.9–3.4 s.
+    down = _smooth((t - 0.3) / 1.3)
+    up = _smooth((t - 1.9) / 1.5)
+    low = down * (1 - up)  # 0 standing, 1 at the bottom
+    stand_h, low_h = 0.84, 0.45
+    root = np.stack((-0.15 * low, np.zeros(n), stand_h + (low_h - stand_h) * low), axis=1)
+    # Feet under the hips: the legs then flex in their sagittal plane only, which keeps the hip
+    # Euler triple clear of its gimbal lock at 90° flexion.
+    width = HIP_OFFSET["left"][1]
+    feet = {s: (np.tile([0.0, sgn * width, ANKLE_HEIGHT], (n, 1)), yaw) for s, sgn in (("right", -1.0), ("left", 1.0))}
+    floor_box = np.array([0.60, 0.0, 0.5 * BOX_SIZE])
+    carry_box = np.array([CARRY_BOX[0], 0.0, CARRY_BOX[2] + stand_h - 0.82])
+    centre = floor_box + (carry_box - floor_box) * up[:, None]
+    grasp = _smooth((t - 1.45) / 0.35)  # hands close onto the faces just before the lift
+    hands = _hands_on_box(centre, yaw)
+    pre = _hands_on_box(centre, yaw, squeeze=-0.08)
+    for s in hands:
+        rest = np.array([0.25, -0.3 if s == "right" else 0.3, 0.75])  # hands in front while standing
+        approach = rest + (pre[s] - rest) * down[:, None]
+        hands[s] = approach + (hands[s] - approach) * grasp[:, None]
+    f = Frames(root, yaw, feet, pelvis_pitch=0.4 * low, abdomen_pitch=0.05 + 1.15 * low - 0.1 * up, hands=hands)
+    box_quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    return _clip(name, f, ("pick_up", "hoi"), (centre, box_quat))
+
+
+# ---- the bundled set --------------------------------------------------------------------------
+WALK_GAITS = {
+    "walk_forward_slow": Gait(forward=0.6, step_time=0.55, height=0.84),
+    "walk_forward": Gait(forward=1.0, step_time=0.45, height=0.80),
+    "walk_forward_fast": Gait(forward=1.3, step_time=0.4, height=0.78, lift=0.09),
+    "walk_backward": Gait(forward=-0.6, step_time=0.55, height=0.83, arm_swing=0.15),
+    "side_step_left": Gait(forward=0.0, lateral=0.25, step_time=0.5, stance_width=0.12, arm_swing=0.05, height=0.84),
+    "side_step_right": Gait(forward=0.0, lateral=-0.25, step_time=0.5, stance_width=0.12, arm_swing=0.05, height=0.84),
+    "turn_left": Gait(forward=0.0, yaw_rate=0.8, step_time=0.5, arm_swing=0.05, height=0.84),
+    "turn_right": Gait(forward=0.0, yaw_rate=-0.8, step_time=0.5, arm_swing=0.05, height=0.84),
+}
+CARRY_GAIT = Gait(forward=0.8, step_time=0.5, height=0.82, sway=0.02, arm_swing=0.0)
+
+# (file stem, weight) — the paper's mix: walk, pick up, carry, put down, side-walk, reverse carry.
+MOTION_SET = (
+    ("walk_forward_slow", 1.0), ("walk_forward", 2.0), ("walk_forward_fast", 1.0),
+    ("walk_backward", 1.0), ("side_step_left", 1.0), ("side_step_right", 1.0),
+    ("turn_left", 0.5), ("turn_right", 0.5),
+    ("pick_up", 2.0), ("carry_forward", 3.0), ("carry_backward", 2.0), ("put_down", 2.0),
+)
+
+
+def generate_clips() -> dict[str, MotionClip]:
+    clips = {name: walk_clip(name, g, tags=("walk",) + (("turn",) if g.yaw_rate else ()) +
+                             (("side_step",) if g.lateral else ()))
+             for name, g in WALK_GAITS.items()}
+    clips["pick_up"] = pickup_clip()
+    carry = carry_clip("carry_forward", CARRY_GAIT)
+    clips["carry_forward"] = carry
+    back = carry.time_reversed("carry_backward")
+    back.tags = ("carry", "hoi", "reverse")
+    clips["carry_backward"] = back
+    put = clips["pick_up"].time_reversed("put_down")
+    put.tags = ("put_down", "hoi")
+    clips["put_down"] = put
+    return clips
+
+
+def motion_set_text() -> str:
+    lines = ["# coohoi bundled motion set: the paper's mix (walk, pick up, carry, put down,",
+             "# side-walk, reverse carry). Generated by `coohoi motions build`; weights are",
+             "# sampling probabilities after normalisation.", "motions:"]
+    lines += [f"  - file: {name}.npz\n    weight: {w}" for name, w in MOTION_SET]
+    return "\n".join(lines) + "\n"
+
+
+def build(out_dir: str | Path) -> list[Path]:
+    """Write every bundled clip and the motion set into ``out_dir``; returns the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [clip.save(out / f"{name}.npz") for name, clip in generate_clips().items()]
+    ms = out / "coohoi_mix.yaml"
+    ms.write_text(motion_set_text())
+    return paths + [ms]

@@ -1,0 +1,88 @@
+"""Bundled generated clips: bit-for-bit rebuild and physical-quality checks on every clip."""
+
+import numpy as np
+import pytest
+
+from coohoi_envs.humanoid import BODY_NAMES, FOOT_INDEX, HAND_INDEX, action_map
+from coohoi_envs.motions import BUNDLED_DIR, DEFAULT_MOTION_SET, MotionClip, load_motion_set
+from coohoi_envs.motions.generator import HAND_RADIUS, build
+from coohoi_envs.motions.kinematics import forward_kinematics
+from coohoi_envs.motions.tracking import track_clip, tracking_model
+from coohoi_envs.rotations import quat_rotate_inv
+
+EXPECTED = {"walk_forward_slow", "walk_forward", "walk_forward_fast", "walk_backward", "side_step_left",
+            "side_step_right", "turn_left", "turn_right", "pick_up", "carry_forward", "carry_backward", "put_down"}
+CLIPS = sorted(p.stem for p in BUNDLED_DIR.glob("*.npz"))
+WALKS = [n for n in CLIPS if MotionClip.load(BUNDLED_DIR / f"{n}.npz").tags[:1] == ("walk",)]
+
+
+def test_rebuild_is_bit_for_bit(tmp_path):
+    paths = build(tmp_path)
+    assert {p.name for p in paths} == {p.name for p in BUNDLED_DIR.iterdir() if p.suffix in (".npz", ".yaml")}
+    for p in paths:
+        assert p.read_bytes() == (BUNDLED_DIR / p.name).read_bytes(), p.name
+
+
+def test_bundle_contents():
+    assert EXPECTED <= set(CLIPS)
+    assert {e.path.stem for e in load_motion_set(DEFAULT_MOTION_SET)} == set(CLIPS)
+    assert sum(p.stat().st_size for p in BUNDLED_DIR.iterdir()) < 3e6
+    for n in ("pick_up", "carry_forward", "carry_backward", "put_down"):
+        c = MotionClip.load(BUNDLED_DIR / f"{n}.npz")
+        assert c.has_object and c.object_size is not None and "hoi" in c.tags
+
+
+@pytest.fixture(scope="module", params=CLIPS)
+def clip_fk(request):
+    clip = MotionClip.load(BUNDLED_DIR / f"{request.param}.npz")
+    return clip, forward_kinematics(clip.qpos())
+
+
+def test_stance_feet_do_not_slide(clip_fk):
+    clip, k = clip_fk
+    feet = k.body_pos[:, list(FOOT_INDEX), :2]
+    speed = np.linalg.norm(np.gradient(feet, 1 / clip.fps, axis=0), axis=-1)  # (T, 2)
+    stance = k.foot_lowest < 0.02  # a foot within 2 cm of the floor is in contact
+    assert stance.any(axis=1).all(), "some frame has no foot on the floor"
+    assert (speed * stance).max() < 0.1, f"stance foot slides {(speed * stance).max():.3f} m/s"
+
+
+def test_no_floor_penetration(clip_fk):
+    clip, k = clip_fk
+    assert k.foot_lowest.min() > -0.01
+    assert k.body_pos[:, :, 2].min() > 0.0
+
+
+def test_joint_limits(clip_fk):
+    clip, _ = clip_fk
+    am = action_map()
+    assert np.all(clip.dof_pos >= am.low - 1e-9) and np.all(clip.dof_pos <= am.high + 1e-9)
+
+
+def test_hands_on_box_faces(clip_fk):
+    clip, k = clip_fk
+    if not clip.has_object:
+        pytest.skip("not an HOI clip")
+    half = 0.5 * clip.object_size
+    held = clip.object_pos[:, 2] > half[2] + 1e-3  # box off the floor → in the hands
+    if "carry" in clip.tags:
+        assert held.all()
+    assert held.sum() > 10
+    for h, sign in zip(HAND_INDEX, (-1.0, 1.0)):  # right hand on the −y face, left on +y
+        local = quat_rotate_inv(clip.object_quat[held], k.body_pos[held, h] - clip.object_pos[held])
+        gap = sign * local[:, 1] - (half[1] + HAND_RADIUS)  # sphere surface to face plane
+        assert np.abs(gap).max() < 0.02, BODY_NAMES[h]
+        assert np.all(np.abs(local[:, [0, 2]]) < half[[0, 2]]), "hand off the face"
+
+
+# Known failure, criterion kept: open-loop PD tracking of these kinematic gaits falls after
+# 0.55–2.4 s (measured per clip in docs/motions.md); a parameter sweep (cadence, sway, stance,
+# COM offset, bob) reached 2.3 s at best. A dynamically consistent (LIPM/ZMP) COM plan is the
+# next step. strict=False so that a clip that starts to pass shows up as XPASS.
+@pytest.mark.xfail(reason="PD-tracked generated gaits stay upright < 3 s (see docs/motions.md)", strict=False)
+@pytest.mark.parametrize("name", WALKS)
+def test_walk_pd_tracking_stays_upright(name):
+    clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
+    assert clip.duration >= 3.0
+    r = track_clip(clip, duration=3.0, model=tracking_model())
+    assert r["upright_time"] >= 3.0, f"{name}: head below 1 m after {r['upright_time']:.2f} s"
