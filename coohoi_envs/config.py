@@ -49,6 +49,7 @@ class CarryConfig:
     max_episode_steps: int = 600
     init: str = "default"  # "default" | "reference" | "mixed" (reference-state init)
     reference_prob: float = 0.5  # share of reference starts when init == "mixed"
+    motion_set: Optional[str] = None  # motion-set file for reference starts; None: the bundled mix
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
     lift_threshold: float = 0.1  # "lifted": centre this much above its resting height, m
     place_radius: float = 0.2

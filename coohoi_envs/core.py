@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Optional
 
 import mujoco
 import mujoco.batch
@@ -21,6 +21,7 @@ from . import rewards, terminations
 from .config import CarryConfig
 from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX, NUM_DOF, action_map, standing_root_height
 from .objects import make_object
+from .reference_init import reference_start
 from .resets import EpisodeDraw, sample_episode
 from .rotations import quat_from_yaw, quat_to_mat
 from .scene import build_scene
@@ -28,10 +29,6 @@ from .scene import build_scene
 REASONS = ("", "fall", "kick", "physics")  # termination_reason codes: index into this tuple
 _SCALED_FIELDS = ("geom_size", "geom_pos", "geom_rbound", "geom_aabb")
 
-# A reference-state provider returns, for n resets, humanoid qpos (n, A, 35) and qvel (n, A, 34)
-# relative to a humanoid standing at the origin facing +x, and optionally the object pose in that
-# frame; the motion library supplies it (init="reference" | "mixed").
-ReferenceSampler = Callable[[int, int, np.random.Generator], dict]
 
 
 @dataclass
@@ -58,12 +55,10 @@ class CarryCore:
         num_worlds: int = 1,
         nthread: Optional[int] = None,
         seed: Optional[int] = None,
-        reference_sampler: Optional[ReferenceSampler] = None,
+        motion_library=None,
     ) -> None:
         if not isinstance(num_worlds, int) or num_worlds < 1:
             raise ValueError(f"num_worlds must be a positive int, got {num_worlds!r}")
-        if config.init != "default" and reference_sampler is None:
-            raise ValueError(f"init={config.init!r} needs a reference_sampler (a motion library)")
         self.cfg = config
         self.B = num_worlds
         self.A = config.num_agents
@@ -73,7 +68,11 @@ class CarryCore:
         self.idx = self.scene.index
         self.frame_skip = config.physics.frame_skip
         self.dt = config.physics.timestep * self.frame_skip
-        self.reference_sampler = reference_sampler
+        self.motions = motion_library
+        if config.init != "default" and self.motions is None:
+            from .motions import DEFAULT_MOTION_SET, MotionLibrary
+
+            self.motions = MotionLibrary.from_file(config.motion_set or DEFAULT_MOTION_SET)
         if nthread is None:
             nthread = 1 if num_worlds < 8 else min(2, os.cpu_count() or 1)
         self.batch = mujoco.batch.Batch(self.model, num_worlds, nthread=nthread, persistent=True)
@@ -129,6 +128,9 @@ class CarryCore:
             return
         n = ids.size
         d = draw or sample_episode(self.cfg, self.asset, n, self.rng)
+        ref = None
+        if self.motions is not None and self.cfg.init != "default":
+            ref = reference_start(self.cfg, self.asset, self.motions, d, self._h_mat, self.rng)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self._apply_object_params(ids, d.scale, d.mass)
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
@@ -136,28 +138,33 @@ class CarryCore:
         self.target_mat[ids] = quat_to_mat(d.target_quat)
         self.steps[ids] = 0
 
+        ix = self.idx
         qpos = np.tile(self.scene.qpos0, (n, 1))
         qvel = np.zeros((n, self.model.nv))
-        ix = self.idx
+        ctrl = np.zeros((n, self.model.nu))
         for a in range(self.A):
             r = ix.root_qpos[a]
             qpos[:, r : r + 2] = d.agent_pos[:, a]
             qpos[:, r + 2] = self._root_z
             qpos[:, r + 3 : r + 7] = quat_from_yaw(d.agent_yaw[:, a])
+            if ref is not None:  # reference frames: pose, velocity, and PD targets at that pose
+                qpos[ref.rows, r : r + 7] = ref.qpos[:, a, :7]
+                qpos[ref.rows[:, None], ix.dof_qpos[a]] = ref.qpos[:, a, 7:]
+                v = ix.root_qvel[a]
+                qvel[ref.rows, v : v + 6] = ref.qvel[:, a, :6]
+                qvel[ref.rows[:, None], ix.dof_qvel[a]] = ref.qvel[:, a, 6:]
+                ctrl[ref.rows[:, None], ix.ctrl[a]] = ref.qpos[:, a, 7:]
         o = ix.object_qpos
         qpos[:, o : o + 3], qpos[:, o + 3 : o + 7] = d.object_pos, d.object_quat
-        if self.reference_sampler is not None and self.cfg.init != "default":
-            self._apply_reference(qpos, qvel, d)
+        if ref is not None and ref.object_rows.size:
+            ov = ix.object_qvel
+            qvel[ref.rows[ref.object_rows], ov : ov + 6] = ref.object_qvel
         self._qpos[ids], self._qvel[ids] = qpos, qvel
-        self._ctrl[ids] = 0.0
+        self._ctrl[ids] = ctrl
         self._mocap_pos[ids, ix.target_mocap] = d.target_pos
         self._mocap_quat[ids, ix.target_mocap] = d.target_quat
         self.batch.forward(ids)
         self._warnings[ids] = self._warning_totals()[ids]
-
-    def _apply_reference(self, qpos: np.ndarray, qvel: np.ndarray, d: EpisodeDraw) -> None:
-        """Reference-state init hook: filled by the motion library (issue 5)."""
-        raise NotImplementedError("reference-state init arrives with the motion library")
 
     def _apply_object_params(self, ids: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         g = self._scaled_geoms

@@ -126,18 +126,21 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
     spec.visual.quality.shadowsize = 2048
+    spec.visual.map.shadowclip = 3.0  # the default 1.0 leaves shadow acne on the floor (measured)
     spec.stat.extent = 4.0
     all_bits = FLOOR_BIT | sum(1 << (j + 1) for j in range(num_agents))
 
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+                     rgb1=[0.55, 0.68, 0.85], rgb2=[0.95, 0.96, 0.98], width=256, height=256)
     tex = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
                            rgb1=[0.82, 0.84, 0.86], rgb2=[0.68, 0.70, 0.73], width=512, height=512)
-    mat = spec.add_material(name="grid", texrepeat=[1, 1], reflectance=0.0)
+    mat = spec.add_material(name="grid", texrepeat=[1, 1], texuniform=True, reflectance=0.0)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
-    floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], material="grid")
+    floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[60, 60, 0.05], material="grid")
     floor.contype = FLOOR_BIT
     floor.conaffinity = all_bits
     floor.friction = [1.0, 0.005, 0.0001]
-    spec.worldbody.add_light(name="sun", pos=[0, 0, 6], dir=[0.2, 0.3, -1],
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 8], dir=[0.2, 0.3, -1],
                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=True)
 
     root_z = standing_root_height()
