@@ -26,7 +26,8 @@ from .resets import EpisodeDraw, sample_episode
 from .rotations import quat_from_yaw, quat_to_mat
 from .scene import build_scene
 
-REASONS = ("", "fall", "kick", "physics")  # termination_reason codes: index into this tuple
+REASONS = ("", "fall", "kick", "physics")
+MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start  # termination_reason codes: index into this tuple
 _SCALED_FIELDS = ("geom_size", "geom_pos", "geom_rbound", "geom_aabb")
 
 
@@ -121,15 +122,19 @@ class CarryCore:
         self.rng = np.random.default_rng(seed)
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
 
-    def reset(self, ids: Optional[np.ndarray] = None, draw: Optional[EpisodeDraw] = None) -> None:
-        """Start new episodes in worlds ``ids`` (all by default), from ``draw`` or a fresh sample."""
+    def reset(self, ids: Optional[np.ndarray] = None, draw: Optional[EpisodeDraw] = None,
+              reference: bool = True) -> None:
+        """Start new episodes in worlds ``ids`` (all by default), from ``draw`` or a fresh sample.
+
+        ``reference=False`` forbids reference-state starts (used to redo a rejected one).
+        """
         ids = np.arange(self.B) if ids is None else np.asarray(ids, dtype=np.int64)
         if ids.size == 0:
             return
         n = ids.size
         d = draw or sample_episode(self.cfg, self.asset, n, self.rng)
         ref = None
-        if self.motions is not None and self.cfg.init != "default":
+        if reference and self.motions is not None and self.cfg.init != "default":
             ref = reference_start(self.cfg, self.asset, self.motions, d, self._h_mat, self.rng)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self._apply_object_params(ids, d.scale, d.mass)
@@ -165,6 +170,12 @@ class CarryCore:
         self._mocap_quat[ids, ix.target_mocap] = d.target_quat
         self.batch.forward(ids)
         self._warnings[ids] = self._warning_totals()[ids]
+        if ref is not None:
+            # a library frame may put a forearm or knee inside the object: redo those as default starts
+            depth = self._sensor[ids[ref.rows]][:, ix.object_contact.reshape(-1)].min(axis=1)
+            bad = ids[ref.rows[depth < -MAX_START_PENETRATION]]
+            if bad.size:
+                self.reset(bad, reference=False)
 
     def _apply_object_params(self, ids: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         g = self._scaled_geoms

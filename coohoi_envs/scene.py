@@ -17,6 +17,7 @@ from .objects import ObjectAsset
 
 MAX_AGENTS = 4
 FLOOR_BIT = 1  # floor and object collide with everything; humanoid i owns bit 1 << (i + 1)
+GRIP_BODIES = ("right_hand", "left_hand", "right_lower_arm", "left_lower_arm")
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,7 @@ class SceneIndex:
     body_linvel: np.ndarray  # (A, 15, 3) sensordata indices
     body_angvel: np.ndarray  # (A, 15, 3)
     fall_contact: np.ndarray  # (A, F) sensordata indices of floor-contact "found" counts
+    object_contact: np.ndarray  # (A, 11) sensordata indices: min distance of non-grip bodies to the object
     object_body: int
     object_qpos: int
     object_qvel: int
@@ -173,6 +175,12 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
             spec.add_sensor(name=f"{p}{b}_floor", type=mujoco.mjtSensor.mjSENS_CONTACT,
                             objtype=mujoco.mjtObj.mjOBJ_BODY, objname=p + b,
                             reftype=mujoco.mjtObj.mjOBJ_GEOM, refname="floor", intprm=[1, 0, 1])  # data=found, no reduction, 1 slot
+        for b in BODY_NAMES:  # penetration check of reference starts: min signed distance to the object
+            if b in GRIP_BODIES:
+                continue  # hands (and forearms by the wrist) squeeze into the object by design
+            spec.add_sensor(name=f"{p}{b}_object", type=mujoco.mjtSensor.mjSENS_CONTACT,
+                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=p + b,
+                            reftype=mujoco.mjtObj.mjOBJ_BODY, refname="object", intprm=[8, 1, 1])  # dist, mindist
     vec_sensor(mujoco.mjtSensor.mjSENS_FRAMELINVEL, "object_linvel", "object")
     vec_sensor(mujoco.mjtSensor.mjSENS_FRAMEANGVEL, "object_angvel", "object")
 
@@ -189,7 +197,7 @@ def _index(m: mujoco.MjModel, num_agents: int) -> SceneIndex:
         s = m.sensor(name)
         return np.arange(s.adr[0], s.adr[0] + s.dim[0])
 
-    bodies, rq, rv, dq, dv, ctrl, lin, ang, fall = [], [], [], [], [], [], [], [], []
+    bodies, rq, rv, dq, dv, ctrl, lin, ang, fall, objc = [], [], [], [], [], [], [], [], [], []
     for i in range(num_agents):
         p = f"humanoid_{i}/"
         bodies.append([m.body(p + b).id for b in BODY_NAMES])
@@ -202,13 +210,14 @@ def _index(m: mujoco.MjModel, num_agents: int) -> SceneIndex:
         lin.append([sens(f"{p}{b}_linvel") for b in BODY_NAMES])
         ang.append([sens(f"{p}{b}_angvel") for b in BODY_NAMES])
         fall.append([m.sensor(f"{p}{b}_floor").adr[0] for b in FALL_CONTACT_BODIES])
+        objc.append([m.sensor(f"{p}{b}_object").adr[0] for b in BODY_NAMES if b not in GRIP_BODIES])
     oj = m.joint("object_root")
     obj_body = m.body("object").id
     tgt_body = m.body("target").id
     return SceneIndex(
         body=np.array(bodies), root_qpos=np.array(rq), root_qvel=np.array(rv), dof_qpos=np.array(dq),
         dof_qvel=np.array(dv), ctrl=np.array(ctrl), body_linvel=np.array(lin), body_angvel=np.array(ang),
-        fall_contact=np.array(fall), object_body=obj_body, object_qpos=int(oj.qposadr[0]),
+        fall_contact=np.array(fall), object_contact=np.array(objc), object_body=obj_body, object_qpos=int(oj.qposadr[0]),
         object_qvel=int(oj.dofadr[0]), object_linvel=sens("object_linvel"), object_angvel=sens("object_angvel"),
         target_mocap=int(m.body_mocapid[tgt_body]),
         object_geoms=np.flatnonzero(m.geom_bodyid == obj_body), target_geoms=np.flatnonzero(m.geom_bodyid == tgt_body),

@@ -181,6 +181,10 @@ def walk_clip(name: str, g: Gait, duration: float = 4.0, tags: tuple[str, ...] =
 # ---- box clips --------------------------------------------------------------------------------
 CARRY_BOX = np.array([0.42, 0.0, 0.94])  # box centre in the heading frame (z absolute) while carried
 GRASP_Z = 0.16  # hands this far above the box centre on its side faces
+# Held frames put the hands this far *into* the faces: PD targets at the bare surface press with
+# no force and the box slides out (measured: a 10 kg box fell in 0.6 s); 1.5 cm of PD error is
+# the squeeze that holds it (a reset mid-carry then keeps it up, tests/test_reference_init.py).
+HOLD_SQUEEZE = 0.019
 
 
 def _hands_on_box(centre: np.ndarray, yaw: np.ndarray, squeeze: float = 0.0) -> dict:
@@ -195,7 +199,7 @@ def carry_clip(name: str, g: Gait, duration: float = 4.0) -> MotionClip:
     rot = _rot("z", f.yaw)
     # The box rides with the pelvis (bob and sway included); hands stay on its faces.
     centre = f.root_pos + rot.apply(CARRY_BOX * [1, 1, 0]) + np.array([0, 0, CARRY_BOX[2] - g.height])
-    f.hands = _hands_on_box(centre, f.yaw)
+    f.hands = _hands_on_box(centre, f.yaw, squeeze=HOLD_SQUEEZE)
     f.abdomen_pitch = -0.05
     quat = rot.as_quat(scalar_first=True)
     return _clip(name, f, ("carry", "hoi"), (centre, quat))
@@ -220,7 +224,7 @@ def pickup_clip(name: str = "pick_up", duration: float = 4.0) -> MotionClip:
     carry_box = np.array([CARRY_BOX[0], 0.0, CARRY_BOX[2] + stand_h - 0.82])
     centre = floor_box + (carry_box - floor_box) * up[:, None]
     grasp = _smooth((t - 1.45) / 0.35)  # hands close onto the faces just before the lift
-    hands = _hands_on_box(centre, yaw)
+    hands = _hands_on_box(centre, yaw, squeeze=HOLD_SQUEEZE)
     pre = _hands_on_box(centre, yaw, squeeze=-0.08)
     for s in hands:
         rest = np.array([0.25, -0.3 if s == "right" else 0.3, 0.75])  # hands in front while standing
