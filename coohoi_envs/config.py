@@ -6,6 +6,7 @@ Every range is a ``(low, high)`` pair; a fixed value is a range of width 0.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field, fields
 from typing import Any, Optional
 
@@ -49,7 +50,7 @@ class CarryConfig:
     max_episode_steps: int = 600
     init: str = "default"  # "default" | "reference" | "mixed" (reference-state init)
     reference_prob: float = 0.5  # share of reference starts when init == "mixed"
-    motion_set: Optional[str] = None  # motion-set file for reference starts; None: the bundled mix
+    motion_set: Any = None  # reference starts: motion-set file, a MotionLibrary, or None (the bundled mix)
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
     lift_threshold: float = 0.1  # "lifted": centre this much above its resting height, m
     place_radius: float = 0.2
@@ -85,6 +86,9 @@ class CarryConfig:
             raise ValueError(f"max_episode_steps must be a positive int, got {self.max_episode_steps!r}")
         if self.init not in INIT_MODES:
             raise ValueError(f"init={self.init!r} is unknown; choose one of {INIT_MODES}")
+        ms = self.motion_set
+        if ms is not None and not isinstance(ms, (str, os.PathLike)) and not hasattr(ms, "sample_states"):
+            raise ValueError(f"motion_set={ms!r} must be a motion-set path or a MotionLibrary")
         if not 0.0 <= self.reference_prob <= 1.0:
             raise ValueError(f"reference_prob must be in [0, 1], got {self.reference_prob}")
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",

@@ -64,6 +64,10 @@ class CarryCore:
         self.B = num_worlds
         self.A = config.num_agents
         self.asset = make_object(config.object)
+        if any(p.type == "mesh" for p in self.asset.primitives) and config.size_scale[0] != config.size_scale[1]:
+            # MuJoCo cannot rescale a compiled mesh per world; scale it when loading instead
+            raise ValueError(f"size_scale={config.size_scale} must be fixed for mesh objects "
+                             "(pass scale= to load_mesh_object)")
         self.scene = build_scene(self.asset, self.A, config.physics)
         self.model = self.scene.model
         self.idx = self.scene.index
@@ -73,7 +77,8 @@ class CarryCore:
         if config.init != "default" and self.motions is None:
             from .motions import DEFAULT_MOTION_SET, MotionLibrary
 
-            self.motions = MotionLibrary.from_file(config.motion_set or DEFAULT_MOTION_SET)
+            ms = config.motion_set
+            self.motions = ms if hasattr(ms, "sample_states") else MotionLibrary.from_file(ms or DEFAULT_MOTION_SET)
         if nthread is None:
             nthread = 1 if num_worlds < 8 else min(2, os.cpu_count() or 1)
         self.batch = mujoco.batch.Batch(self.model, num_worlds, nthread=nthread, persistent=True)

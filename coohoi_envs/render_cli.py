@@ -33,10 +33,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     f.add_argument("--width", type=int, default=640)
     f.add_argument("--height", type=int, default=480)
     f.set_defaults(func=cmd_frame)
-    try:
-        from .objects.render import add_objects_render_subparser
-    except ImportError:
-        pass
-    else:
-        add_objects_render_subparser(sub)
+    from .objects.render import add_objects_parser
+
+    add_objects_parser(sub)
     return p

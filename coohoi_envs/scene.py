@@ -153,13 +153,13 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
 
     obj = spec.worldbody.add_body(name="object", pos=[2.0, 0.0, asset.rest_height])
     obj.add_freejoint(name="object_root")
-    asset.add_to_body(obj, prefix="object", collide=True)
+    asset.add_to_body(obj, prefix="object", collide=True, spec=spec)
     for g in obj.geoms:
         g.contype = FLOOR_BIT
         g.conaffinity = all_bits
 
     target = spec.worldbody.add_body(name="target", mocap=True, pos=[4.0, 0.0, asset.rest_height])
-    asset.add_to_body(target, prefix="target", collide=False)
+    asset.add_to_body(target, prefix="target", collide=False, spec=spec)
     for g in target.geoms:
         g.rgba = [0.2, 0.85, 0.35, 0.35]
 

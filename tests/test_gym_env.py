@@ -111,3 +111,20 @@ def test_rgb_render_shows_frame():
     img = env.render()
     assert img.shape == (64, 96, 3) and img.dtype == np.uint8 and img.std() > 5
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["CooHOI-Carry-Table-v0", "CooHOI-Carry-Armchair-v0", "CooHOI-Carry-HighStool-v0"])
+def test_furniture_ids_pass_check_env_and_randomise_size_per_world(env_id):
+    env = gym.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(env.unwrapped)
+    assert env.unwrapped.core.asset.name == env_id.split("-")[2].lower().replace("highstool", "high_stool")
+    venv = gym.make_vec(env_id, num_envs=4)
+    venv.reset(seed=0)
+    core = venv.unwrapped.core
+    assert len(set(np.round(core.scale, 6))) == 4  # every world its own size
+    radii = [core.batch.get_model(w).geom_rbound[core.idx.object_geoms] for w in range(4)]
+    np.testing.assert_allclose(radii[1] / radii[0], core.scale[1] / core.scale[0])
+    obs, *_ = venv.step(np.zeros((4, 28), np.float32))
+    assert np.all(np.isfinite(obs))

@@ -1,7 +1,5 @@
 """Reference-state init in the carry env (issue 5 part 4)."""
 
-import dataclasses
-
 import gymnasium as gym
 import mujoco
 import numpy as np
@@ -16,11 +14,7 @@ from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionClip, MotionLibrary, l
 def _library(name: str, start: float = 0.0) -> MotionLibrary:
     """A library of one bundled clip, from time ``start`` on."""
     entry = next(e for e in load_motion_set(DEFAULT_MOTION_SET) if e.path.stem == name)
-    clip = MotionClip.load(entry.path)
-    i = int(round(start * clip.fps))
-    clip = dataclasses.replace(clip, root_pos=clip.root_pos[i:], root_quat=clip.root_quat[i:], dof_pos=clip.dof_pos[i:],
-                               object_pos=clip.object_pos[i:], object_quat=clip.object_quat[i:])
-    return MotionLibrary([clip])
+    return MotionLibrary([MotionClip.load(entry.path).segment(start)])
 
 
 def _hold_clip_targets(lib: MotionLibrary, mass: float, seconds: float = 1.0):

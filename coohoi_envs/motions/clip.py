@@ -179,6 +179,18 @@ class MotionClip:
             name=name if name is not None else f"{self.name}_reversed", extra={},
         )
 
+    def segment(self, start: float, stop: float | None = None) -> "MotionClip":
+        """Frames from time ``start`` to ``stop`` (seconds, stop excluded; None: the end)."""
+        i = int(round(start * self.fps))
+        j = self.num_frames if stop is None else int(round(stop * self.fps))
+        if not 0 <= i < j <= self.num_frames:
+            raise ValueError(f"segment [{start}, {stop}) s is outside the clip's {self.duration:.3f} s")
+        cut = lambda a: None if a is None else a[i:j].copy()  # noqa: E731
+        return replace(
+            self, root_pos=cut(self.root_pos), root_quat=cut(self.root_quat), dof_pos=cut(self.dof_pos),
+            object_pos=cut(self.object_pos), object_quat=cut(self.object_quat), extra={},
+        )
+
     def resampled(self, fps: float) -> "MotionClip":
         """Resample to ``fps``: linear positions and hinges, slerp quaternions; keeps the duration."""
         _check(np.isfinite(fps) and fps > 0, f"target fps must be > 0, got {fps}")

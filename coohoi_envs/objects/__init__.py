@@ -4,14 +4,26 @@ from __future__ import annotations
 
 from typing import Any, Union
 
-from .base import Handle, ObjectAsset, Primitive, assign_handles, end_handles, face_handles
+from .base import (
+    Handle, ObjectAsset, Primitive, assign_handles, end_handles, face_handles, long_handles, primitives_aabb,
+    side_handles,
+)
 from .box import BoxParams, LongBoxParams
+from .furniture import HighStoolParams, TableParams
+from .mesh import load_mesh_object
+from .seating import ArmchairParams, SofaParams
 
-# Category name → parameter dataclass whose ``build()`` returns an ObjectAsset.
+# Category name → parameter dataclass whose ``build()`` returns an ObjectAsset and whose
+# ``sample(rng)`` draws dimensions from its realistic ranges.
 OBJECT_CATEGORIES: dict[str, type] = {
     "box": BoxParams,
     "long_box": LongBoxParams,
+    "table": TableParams,
+    "armchair": ArmchairParams,
+    "high_stool": HighStoolParams,
+    "sofa": SofaParams,
 }
+LONG_CATEGORIES = ("long_box", "sofa")  # carried from the ends (2 agents) or sides (4)
 
 ObjectLike = Union[str, ObjectAsset, Any]
 
@@ -30,6 +42,7 @@ def make_object(obj: ObjectLike) -> ObjectAsset:
 
 
 __all__ = [
-    "Handle", "ObjectAsset", "Primitive", "BoxParams", "LongBoxParams", "OBJECT_CATEGORIES",
-    "make_object", "face_handles", "end_handles", "assign_handles",
+    "Handle", "ObjectAsset", "Primitive", "BoxParams", "LongBoxParams", "TableParams", "HighStoolParams",
+    "ArmchairParams", "SofaParams", "OBJECT_CATEGORIES", "LONG_CATEGORIES", "make_object", "load_mesh_object",
+    "face_handles", "end_handles", "side_handles", "long_handles", "assign_handles", "primitives_aabb",
 ]

@@ -181,14 +181,14 @@ class ObjectAsset:
         Mesh primitives need ``spec`` (the MjSpec that owns ``body``) to register their mesh.
         Each collision geom gets the mass share of its volume, so inertia comes from the parts.
         """
+        if spec is None and any(p.type == "mesh" for p in self.primitives):
+            raise ValueError(f"object {self.name!r} has mesh primitives: add_to_body needs spec=<its MjSpec>")
         total = self.total_volume
         for i, prim in enumerate(self.primitives):
             g = body.add_geom()
             g.name = f"{prefix}_{i}"
             g.type = getattr(mujoco.mjtGeom, f"mjGEOM_{prim.type.upper()}")
             if prim.type == "mesh":
-                if spec is None:
-                    raise ValueError(f"object {self.name!r} has mesh primitives: add_to_body needs spec=<its MjSpec>")
                 mesh = spec.add_mesh(name=f"{prefix}_{i}_mesh")
                 mesh.uservert = np.asarray(prim.vertices, dtype=np.float32).ravel().tolist()
                 mesh.userface = np.asarray(prim.faces, dtype=np.int32).ravel().tolist()
@@ -343,3 +343,19 @@ def assign_handles(asset: ObjectAsset, num_agents: int) -> tuple[int, ...] | Non
     if num_agents > n:
         raise ValueError(f"object {asset.name!r} has {n} handles, cannot seat num_agents={num_agents}")
     return tuple(range(num_agents))
+
+
+def box_part(lo: Sequence[float], hi: Sequence[float], part: str) -> Primitive:
+    """An axis-aligned box primitive spanning corners ``lo``..``hi``."""
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    return Primitive("box", tuple(0.5 * (hi - lo)), tuple(0.5 * (hi + lo)), part=part)
+
+
+def capsule_between(p0: Sequence[float], p1: Sequence[float], radius: float, part: str) -> Primitive:
+    """A capsule whose segment runs from ``p0`` to ``p1`` (the MJCF ``fromto`` of a capsule)."""
+    p0, p1 = np.asarray(p0, dtype=np.float64), np.asarray(p1, dtype=np.float64)
+    axis = p1 - p0
+    length = float(np.linalg.norm(axis))
+    quat = np.zeros(4)
+    mujoco.mju_quatZ2Vec(quat, axis / length)
+    return Primitive("capsule", (radius, 0.5 * length), tuple(0.5 * (p0 + p1)), tuple(quat), part=part)

@@ -1,0 +1,96 @@
+"""``coohoi demo``: a scripted humanoid in ``CooHOI-Carry-v0``, written to a short video.
+
+The scripted controller needs no learning: the episode starts (reference-state init) from the
+standing hold at the end of the bundled pick-up clip, box squeezed between the hands; the
+script holds that pose as PD targets through the environment's action space, with an ankle
+feedback on the centre of mass (PD alone tips forward under the box's weight within 2 s). It
+shows the env, the grasp physics and the renderer working end to end; walking and carrying to
+the target is what the trainers learn. (Raising the box further by script made it slip in the
+grip: the hands rose 6 cm, the box 0 — measured; so the script does not try.)
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .humanoid import DOF_NAMES, action_map
+
+BALANCE_GAIN = 4.0  # ankle pitch (rad) per metre of centre of mass ahead of the feet (holds 5 kg; 2 s without)
+FOOT_CENTRE = 0.045  # foot box centre ahead of the ankle, m
+
+
+class HoldScript:
+    """PD targets: the start pose, plus ankle pitch proportional to the centre of mass offset."""
+
+    def __init__(self, start_pose: np.ndarray) -> None:
+        self.start = start_pose.copy()
+        self._ankles = [DOF_NAMES.index("right_ankle_y"), DOF_NAMES.index("left_ankle_y")]
+        self.amap = action_map()
+
+    def action(self, com_ahead: float) -> np.ndarray:
+        """Action for a centre of mass ``com_ahead`` metres ahead of the feet's centre."""
+        q = self.start.copy()
+        q[self._ankles] += BALANCE_GAIN * com_ahead
+        return np.clip((q - self.amap.offset) / self.amap.scale, -1.0, 1.0).astype(np.float32)
+
+
+def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360, seed: int = 0,
+             mass: float = 5.0) -> dict:
+    """Run the scripted hold and write ``out`` (.mp4 or .gif); returns measured figures."""
+    import gymnasium as gym
+    import imageio
+
+    import coohoi_envs  # noqa: F401
+    from .motions import DEFAULT_MOTION_SET, MotionClip, MotionLibrary, load_motion_set
+
+    entry = next(e for e in load_motion_set(DEFAULT_MOTION_SET) if e.path.stem == "pick_up")
+    hold = MotionLibrary([MotionClip.load(entry.path).segment(3.6)])  # standing, box held
+    env = gym.make("CooHOI-Carry-v0", init="reference", motion_set=hold, mass=(mass, mass),
+                   target_distance=(2.0, 2.0), render_mode="rgb_array", render_width=width, render_height=height)
+    env.reset(seed=seed)
+    core = env.unwrapped.core
+    script = HoldScript(core._qpos[0, core.idx.dof_qpos[0]])
+    rest = core.asset.rest_height * core.scale[0]
+    com = core.batch.bind("subtree_com")
+    pelvis, feet = core.idx.body[0, 0], core.idx.body[0, [11, 14]]
+    frames, heights, held = [env.render()], [], []
+    for k in range(int(round(seconds / core.dt))):
+        R = core._xmat[0, pelvis].reshape(3, 3)
+        heading = np.array([R[0, 0], R[1, 0]]) / np.hypot(R[0, 0], R[1, 0])
+        ahead = float(heading @ (com[0, pelvis] - core._xpos[0, feet].mean(axis=0))[:2]) - FOOT_CENTRE
+        _, _, terminated, truncated, info = env.step(script.action(ahead))
+        heights.append(float(core._xpos[0, core.idx.object_body, 2] - rest))
+        held.append(info["reward_held"])
+        frames.append(env.render())
+        if terminated or truncated:
+            break
+    fps = env.metadata["render_fps"]
+    if out.endswith(".gif"):
+        imageio.mimsave(out, frames, duration=1000.0 / fps, loop=0)
+    else:
+        imageio.mimsave(out, frames, fps=fps, macro_block_size=1)
+    env.close()
+    return {"frames": len(frames), "box_height_max": max(heights), "box_height_end": heights[-1],
+            "box_height_min": min(heights), "reward_held_mean": float(np.mean(held))}
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    r = run_demo(args.out, args.seconds, args.width, args.height, args.seed, args.mass)
+    print(f"wrote {args.out}: {r['frames']} frames; box above its resting height "
+          f"min {r['box_height_min']:.2f} / max {r['box_height_max']:.2f} / end {r['box_height_end']:.2f} m; "
+          f"mean r_held {r['reward_held_mean']:.2f}")
+    return 0
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = subparsers.add_parser("demo", help="scripted humanoid holding the box in CooHOI-Carry-v0 → video")
+    p.add_argument("--out", default="demo.mp4", help=".mp4 or .gif")
+    p.add_argument("--seconds", type=float, default=5.0)
+    p.add_argument("--width", type=int, default=480)
+    p.add_argument("--height", type=int, default=360)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--mass", type=float, default=5.0, help="box mass, kg")
+    p.set_defaults(func=cmd_demo)
+    return p

@@ -1,0 +1,36 @@
+"""`coohoi demo` and the CLI registry."""
+
+import imageio
+import numpy as np
+
+from coohoi_envs import cli
+from coohoi_envs.demo import run_demo
+
+
+def test_demo_writes_video_and_holds_the_box(tmp_path):
+    out = tmp_path / "demo.gif"
+    r = run_demo(str(out), seconds=2.0, width=64, height=48)
+    frames = imageio.mimread(out)
+    assert len(frames) == r["frames"] == 61 and frames[0].shape[:2] == (48, 64)
+    assert np.std(frames[-1]) > 5
+    # the script keeps the 5 kg box well off the floor and between the hands
+    assert r["box_height_min"] > 0.4 and r["reward_held_mean"] > 0.7
+
+
+def test_cli_lists_commands_and_runs_demo(tmp_path, capsys):
+    parser = cli.build_parser()
+    names = set(parser._subparsers._group_actions[0].choices)
+    assert {"demo", "render", "motions"} <= names
+    assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.5", "--width", "32", "--height", "24"]) == 0
+    assert "box above its resting height" in capsys.readouterr().out
+
+
+def test_unavailable_command_reports_its_import_error(capsys):
+    parser = cli.build_parser({"ghost": "coohoi_envs.no_such_module:add_parser"})
+    args = parser.parse_args(["ghost"])
+    try:
+        args.func(args)
+    except SystemExit as e:
+        assert "no_such_module" in str(e)
+    else:
+        raise AssertionError("expected SystemExit")
