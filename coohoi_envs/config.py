@@ -41,6 +41,8 @@ class CarryConfig:
     object: Any = "box"  # category name, a params dataclass with .build(), or an ObjectAsset
     num_agents: int = 1
     size_scale: Range = (0.5, 1.5)
+    dimension_variants: int = 1  # >1: the category's default plus draws from its ranges, one per world
+    variant_seed: int = 0  # seed of those draws (the pool is fixed per env)
     mass: Range = (2.0, 13.0)  # kg
     agent_distance: Range = (1.0, 20.0)  # humanoid → object centre, m
     target_distance: Range = (1.0, 20.0)  # object → target, m
@@ -77,6 +79,8 @@ class CarryConfig:
         if not isinstance(self.num_agents, int) or not 1 <= self.num_agents <= MAX_AGENTS:
             raise ValueError(f"num_agents must be an int in 1..{MAX_AGENTS}, got {self.num_agents!r}")
         _check_range("size_scale", self.size_scale, 1e-3, 100.0)
+        if not isinstance(self.dimension_variants, int) or not 1 <= self.dimension_variants <= 4096:
+            raise ValueError(f"dimension_variants must be an int in 1..4096, got {self.dimension_variants!r}")
         _check_range("mass", self.mass, 1e-3)
         _check_range("agent_distance", self.agent_distance, 0.0)
         _check_range("target_distance", self.target_distance, 0.0)

@@ -20,7 +20,8 @@ from . import observations as obs_terms
 from . import rewards, terminations
 from .config import CarryConfig
 from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX, NUM_DOF, action_map, standing_root_height
-from .objects import make_object
+from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
+from .objects.pool import GEOM_FIELDS
 from .reference_init import reference_start
 from .resets import EpisodeDraw, sample_episode
 from .rotations import quat_from_yaw, quat_to_mat
@@ -28,7 +29,7 @@ from .scene import build_scene
 
 REASONS = ("", "fall", "kick", "physics")
 MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start  # termination_reason codes: index into this tuple
-_SCALED_FIELDS = ("geom_size", "geom_pos", "geom_rbound", "geom_aabb")
+_UNSCALED_FIELDS = ("geom_quat",)  # per-world geometry fields that a uniform scale leaves alone
 
 
 
@@ -47,6 +48,16 @@ class StepResult:
     amp_obs: np.ndarray  # (B, A, 105) float32
 
 
+def _object_pool(cfg: CarryConfig) -> ObjectPool:
+    """The config's object as a pool: one asset, or the category default plus random variants."""
+    if cfg.dimension_variants > 1:
+        if not isinstance(cfg.object, str):
+            raise ValueError(f"dimension_variants={cfg.dimension_variants} needs a category name as object, "
+                             f"got {cfg.object!r}")
+        return ObjectPool.sample(OBJECT_CATEGORIES[cfg.object], cfg.dimension_variants, cfg.variant_seed)
+    return ObjectPool.from_assets([make_object(cfg.object)])
+
+
 class CarryCore:
     """B independent carry worlds stepped together."""
 
@@ -63,7 +74,8 @@ class CarryCore:
         self.cfg = config
         self.B = num_worlds
         self.A = config.num_agents
-        self.asset = make_object(config.object)
+        self.pool = _object_pool(config)
+        self.asset = self.pool.assets[0]
         if any(p.type == "mesh" for p in self.asset.primitives) and config.size_scale[0] != config.size_scale[1]:
             # MuJoCo cannot rescale a compiled mesh per world; scale it when loading instead
             raise ValueError(f"size_scale={config.size_scale} must be fixed for mesh objects "
@@ -90,25 +102,18 @@ class CarryCore:
         self._amap = action_map()
         self._root_z = standing_root_height()
 
-        # per-world model fields for size and mass randomisation (object and its target marker)
-        geoms = np.concatenate((self.idx.object_geoms, self.idx.target_geoms))
-        self._scaled_geoms = geoms
-        self._geom_base = {f: getattr(self.model, f)[geoms].copy() for f in _SCALED_FIELDS}
-        self._geom_fields = {f: b.expand(f) for f in _SCALED_FIELDS}
-        ob = self.idx.object_body
-        self._body_mass, self._body_inertia, self._body_ipos = b.expand("body_mass"), b.expand("body_inertia"), b.expand("body_ipos")
-        self._base_inertia = self.model.body_inertia[ob] / self.model.body_mass[ob]
-        self._base_ipos = self.model.body_ipos[ob].copy()
-
-        H = len(self.asset.handles)
-        self._h_center = np.stack([h.center for h in self.asset.handles])  # (H, 3)
-        self._h_half = np.stack([h.half_extents for h in self.asset.handles])
-        self._h_mat = np.stack([quat_to_mat(h.quat) for h in self.asset.handles])  # (H, 3, 3)
-        if H < 1:
+        # per-world model fields: object dimensions (pool variant), scale and mass; the target
+        # marker's geoms mirror the object's
+        self._geoms = np.concatenate((self.idx.object_geoms, self.idx.target_geoms))
+        self._geom_fields = {f: b.expand(f) for f in GEOM_FIELDS}
+        self._body_mass, self._body_inertia = b.expand("body_mass"), b.expand("body_inertia")
+        self._body_ipos, self._body_iquat = b.expand("body_ipos"), b.expand("body_iquat")
+        if len(self.asset.handles) < 1:
             raise ValueError(f"object {self.asset.name!r} has no handles")
 
         B, A = self.B, self.A
         self.scale = np.ones(B)
+        self.variant = np.zeros(B, dtype=np.int64)
         self.mass = np.full(B, self.asset.mass)
         self.handle = np.zeros((B, A), dtype=np.int64)
         self.target_pos = np.zeros((B, 3))
@@ -138,11 +143,16 @@ class CarryCore:
             return
         n = ids.size
         d = draw or sample_episode(self.cfg, self.asset, n, self.rng)
+        pool = self.pool
+        variant = self.rng.integers(0, pool.size, n) if pool.size > 1 else np.zeros(n, dtype=np.int64)
+        if pool.size > 1:  # resting heights of this reset's variants
+            d.object_pos[:, 2] = d.target_pos[:, 2] = pool.rest_height[variant] * d.scale
         ref = None
         if reference and self.motions is not None and self.cfg.init != "default":
-            ref = reference_start(self.cfg, self.asset, self.motions, d, self._h_mat, self.rng)
+            ref = reference_start(self.cfg, self.asset, self.motions, d, pool.handle_mat[0], self.rng)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._apply_object_params(ids, d.scale, d.mass)
+        self._apply_object_params(ids, variant, d.scale, d.mass)
+        self.variant[ids] = variant
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
         self.target_pos[ids], self.target_quat[ids] = d.target_pos, d.target_quat
         self.target_mat[ids] = quat_to_mat(d.target_quat)
@@ -182,16 +192,19 @@ class CarryCore:
             if bad.size:
                 self.reset(bad, reference=False)
 
-    def _apply_object_params(self, ids: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
-        g = self._scaled_geoms
-        s = scale[:, None, None]
-        for f in _SCALED_FIELDS:
-            base = self._geom_base[f]
-            self._geom_fields[f][ids[:, None], g] = base[None] * (s if base.ndim == 2 else scale[:, None])
+    def _apply_object_params(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
+        """Write each world's object dimensions, scale and mass as its own model fields."""
+        pool, g = self.pool, self._geoms
+        for f in GEOM_FIELDS:
+            base = pool.geom[f][variant]  # (n, G, ...)
+            if f not in _UNSCALED_FIELDS:
+                base = base * scale.reshape((-1,) + (1,) * (base.ndim - 1))
+            self._geom_fields[f][ids[:, None], g] = np.concatenate((base, base), axis=1)  # object, target
         ob = self.idx.object_body
         self._body_mass[ids, ob] = mass
-        self._body_inertia[ids, ob] = self._base_inertia[None] * (mass * scale**2)[:, None]
-        self._body_ipos[ids, ob] = self._base_ipos[None] * scale[:, None]
+        self._body_inertia[ids, ob] = pool.inertia_per_kg[variant] * (mass * scale**2)[:, None]
+        self._body_ipos[ids, ob] = pool.ipos[variant] * scale[:, None]
+        self._body_iquat[ids, ob] = pool.iquat[variant]
         self.batch.set_const(ids)
 
     # ------------------------------------------------------------------ stepping
@@ -240,6 +253,7 @@ class CarryCore:
         xpos, xmat, xquat, sensor = self._xpos[sel], self._xmat[sel], self._xquat[sel], self._sensor[sel]
         qpos, qvel = self._qpos[sel], self._qvel[sel]
         scale, mass, handle_ids, steps = self.scale[sel], self.mass[sel], self.handle[sel], self.steps[sel]
+        variant = self.variant[sel][:, None]
         target_pos, target_quat, target_mat = self.target_pos[sel], self.target_quat[sel], self.target_mat[sel]
         B = xpos.shape[0]
         body_pos = xpos[:, ix.body]  # (B, A, 15, 3)
@@ -256,7 +270,10 @@ class CarryCore:
         c, s_ = obs_terms.heading_from_mat(body_mat[:, :, 0])
 
         sc = scale[:, None, None]
-        center, half, hmat = self._h_center[handle_ids] * sc, self._h_half[handle_ids] * sc, self._h_mat[handle_ids]
+        pool = self.pool
+        center = pool.handle_center[variant, handle_ids] * sc
+        half = pool.handle_half[variant, handle_ids] * sc
+        hmat = pool.handle_mat[variant, handle_ids]
         rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
         handle = obs_terms.handle_world_geometry(obj_pos[:, None], obj_mat[:, None], center, half, hmat, cfg.stand_offset)
         target = obs_terms.handle_world_geometry(
@@ -271,7 +288,7 @@ class CarryCore:
             parts.append(np.broadcast_to(mass[:, None, None], (B, A, 1)))
         obs = np.concatenate(parts, axis=-1).astype(np.float32)
 
-        rest = self.asset.rest_height * scale
+        rest = pool.rest_height[variant[:, 0]] * scale
         is_lifted = terminations.lifted(obj_pos[:, 2], rest, cfg.lift_threshold)
         is_placed = terminations.placed(obj_pos, target_pos, is_lifted, cfg.place_radius)
         heading = np.stack((c, s_), axis=-1)

@@ -11,6 +11,7 @@ from .base import (
 from .box import BoxParams, LongBoxParams
 from .furniture import HighStoolParams, TableParams
 from .mesh import load_mesh_object
+from .pool import ObjectPool
 from .seating import ArmchairParams, SofaParams
 
 # Category name → parameter dataclass whose ``build()`` returns an ObjectAsset and whose
@@ -44,5 +45,5 @@ def make_object(obj: ObjectLike) -> ObjectAsset:
 __all__ = [
     "Handle", "ObjectAsset", "Primitive", "BoxParams", "LongBoxParams", "TableParams", "HighStoolParams",
     "ArmchairParams", "SofaParams", "OBJECT_CATEGORIES", "LONG_CATEGORIES", "make_object", "load_mesh_object",
-    "face_handles", "end_handles", "side_handles", "long_handles", "assign_handles", "primitives_aabb",
+    "ObjectPool", "face_handles", "end_handles", "side_handles", "long_handles", "assign_handles", "primitives_aabb",
 ]
