@@ -163,9 +163,9 @@ def task_features(
 
 def euler_xyz_tan_norm(angles: np.ndarray) -> np.ndarray:
     """tan/norm (..., 6) of the intrinsic XYZ Euler rotation Rx(a)·Ry(b)·Rz(c), in closed form."""
-    ca, sa = np.cos(angles[..., 0]), np.sin(angles[..., 0])
-    cb, sb = np.cos(angles[..., 1]), np.sin(angles[..., 1])
-    cc, sc = np.cos(angles[..., 2]), np.sin(angles[..., 2])
+    cos, sin = np.cos(angles), np.sin(angles)  # two ufunc calls, not six: small arrays are overhead-bound
+    ca, cb, cc = cos[..., 0], cos[..., 1], cos[..., 2]
+    sa, sb, sc = sin[..., 0], sin[..., 1], sin[..., 2]
     return np.stack(
         (cb * cc, ca * sc + sa * sb * cc, sa * sc - ca * sb * cc, sb, -sa * cb, ca * cb), axis=-1
     )

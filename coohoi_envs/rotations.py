@@ -53,7 +53,7 @@ def quat_from_yaw(yaw: np.ndarray) -> np.ndarray:
 
 def yaw_of(q: np.ndarray) -> np.ndarray:
     """Yaw (rotation about world z) of the body x-axis rotated by q."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
@@ -70,10 +70,13 @@ def quat_from_euler_xyz(angles: np.ndarray) -> np.ndarray:
 
 def quat_to_tan_norm(q: np.ndarray) -> np.ndarray:
     """6-D continuous rotation: rotated x-axis then rotated z-axis (Zhou et al. 2019)."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    tan = np.stack((1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)), axis=-1)
-    norm = np.stack((2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)), axis=-1)
-    return np.concatenate((tan, norm), axis=-1)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    xx, yy, zz = x * x, y * y, z * z
+    return np.stack(
+        (1 - 2 * (yy + zz), 2 * (x * y + w * z), 2 * (x * z - w * y),
+         2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (xx + yy)),
+        axis=-1,
+    )
 
 
 def quat_normalize(q: np.ndarray) -> np.ndarray:
