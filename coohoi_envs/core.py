@@ -332,6 +332,38 @@ class CarryCore:
         self._last = res
         return res
 
+    # ------------------------------------------------------------------ snapshots
+    _BATCH_STATE = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied", "xfrc_applied",
+                    "eq_active", "mocap_pos", "mocap_quat", "userdata", "plugin_state", "history")
+    _EPISODE_ARRAYS = ("scale", "mass", "variant", "handle", "target_pos", "target_quat", "target_mat", "steps")
+
+    def get_state(self) -> dict:
+        """Everything needed to continue bit for bit: integration state of every world (MuJoCo's
+        mjSTATE_INTEGRATION fields, warm start included), per-world model fields, episode draws
+        and the generators' states. Numpy arrays and plain Python only."""
+        return {
+            "batch": {f: self.batch.bind(f).copy() for f in self._BATCH_STATE},
+            "arrays": {k: getattr(self, k).copy() for k in self._EPISODE_ARRAYS},
+            "model": {f: v.copy() for f in sorted(mujoco.batch.MODEL_FIELDS)
+                      if (v := self.batch.expanded(f)) is not None},
+            "rng": self.rng.bit_generator.state,
+            "noise_rng": self._noise_rng.bit_generator.state,
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Restore ``get_state()`` into a core built with the same config and number of worlds."""
+        for f, v in state["batch"].items():
+            self.batch.bind(f)[...] = np.asarray(v)
+        for k, v in state["arrays"].items():
+            getattr(self, k)[...] = np.asarray(v)
+        for f, v in state["model"].items():  # per-world object geometry and mass, then constants
+            self.batch.expand(f)[...] = np.asarray(v)
+        self.batch.set_const()
+        self.rng.bit_generator.state = state["rng"]
+        self._noise_rng.bit_generator.state = state["noise_rng"]
+        self.batch.forward()
+        self._warnings = self._warning_totals()
+
     def global_state(self, obs: np.ndarray) -> np.ndarray:
         """Centralised-critic state (B, A·D): all agents' observations in agent order (SPEC §4)."""
         return obs.reshape(self.B, -1)

@@ -49,3 +49,24 @@ def test_nan_state_is_a_physics_fault():
     res = core.step(np.zeros((2, 1, 28)))
     assert REASONS[res.reason[0]] == "physics" and res.truncated[0] and not res.truncated[1]
     assert np.all(np.isfinite(res.obs))
+
+
+def test_get_state_set_state_continues_bit_for_bit():
+    cfg = CarryConfig(object="table", dimension_variants=3, obs_noise_std=0.01)
+    a = CarryCore(cfg, num_worlds=4, seed=2)
+    a.reset()
+    rng = np.random.default_rng(0)
+    acts = rng.uniform(-1, 1, (12, 4, 1, 28))
+    for t in range(4):
+        a.step(acts[t])
+    snap = a.get_state()
+    b = CarryCore(cfg, num_worlds=4, seed=99)
+    b.reset()
+    b.set_state(snap)
+    for t in range(4, 12):
+        ra, rb = a.step(acts[t]), b.step(acts[t])
+        np.testing.assert_array_equal(ra.obs, rb.obs)
+        np.testing.assert_array_equal(ra.reward, rb.reward)
+    a.reset(np.array([1]))
+    b.reset(np.array([1]))  # the reset draws continue identically too
+    np.testing.assert_array_equal(a.compute().obs, b.compute().obs)

@@ -1,0 +1,57 @@
+"""``coohoi train amp``: PPO + AMP on the single-agent carry env."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .config import PRESETS, parse_assignments, preset
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("amp", help="PPO + adversarial motion prior, single-agent carry skill")
+    p.add_argument("--env", default="CooHOI-Carry-v0", help="Gymnasium id (default CooHOI-Carry-v0)")
+    p.add_argument("--preset", default="cpu", choices=sorted(PRESETS), help="config preset (default cpu)")
+    p.add_argument("--num-envs", type=int, default=None, help="parallel worlds (preset's by default)")
+    p.add_argument("--total-frames", type=int, default=None, help="env steps to train for")
+    p.add_argument("--out", required=True, help="run directory (checkpoint.pt, metrics.csv, tb/, config.json)")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--device", default=None, help="cpu | cuda (default: the preset's, cpu)")
+    p.add_argument("--checkpoint-every", type=int, default=None, help="iterations between checkpoints")
+    p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt (its config)")
+    p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                   help="AmpConfig overrides, e.g. lr=3e-4 num_epochs=4 net.actor_hidden=256,128 bf16=True")
+    p.add_argument("--env-set", nargs="*", default=[], metavar="FIELD=VALUE",
+                   help="CarryConfig overrides, e.g. init=mixed mass=2,5 target_distance=1,3")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
+    from .config import AmpConfig
+    from .trainer import AmpTrainer
+
+    out = Path(args.out)
+    ckpt_path = out / CHECKPOINT_NAME
+    if args.resume and ckpt_path.exists():
+        cfg = AmpConfig.from_dict(load_checkpoint(ckpt_path)["config"])  # the run's own config
+        if args.total_frames is not None:
+            cfg.total_frames = args.total_frames
+        print(f"resuming {ckpt_path}")
+    else:
+        overrides = parse_assignments(args.set)
+        env_kwargs = dict(overrides.pop("env_kwargs", {}))
+        env_kwargs.update(parse_assignments(args.env_set))
+        for field, value in (("env_id", args.env), ("num_envs", args.num_envs), ("total_frames", args.total_frames),
+                             ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every)):
+            if value is not None:
+                overrides[field] = value
+        overrides["env_kwargs"] = env_kwargs
+        cfg = preset(args.preset, **overrides)
+    trainer = AmpTrainer(cfg, out, resume=args.resume)
+    trainer.train(progress=not args.no_progress)
+    if trainer.logger is not None:
+        trainer.logger.close()
+    print(f"done: {trainer.iteration_count} iterations, {trainer.frames} frames; checkpoint {ckpt_path}")
+    return 0

@@ -1,0 +1,132 @@
+"""Typed AMP training configuration with presets (``paper``, ``cpu``, ``tiny``).
+
+Everything is plain data (numbers, strings, tuples, dicts), so a config is stored in the
+checkpoint as ``asdict(cfg)`` and rebuilt with ``AmpConfig.from_dict``.
+"""
+
+from __future__ import annotations
+
+import ast
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any, Optional, Sequence
+
+from ..common.networks import NetConfig
+
+
+@dataclass
+class AmpConfig:
+    """PPO + adversarial motion prior for the single-agent carry skill (paper appendix, SPEC §4–§5)."""
+
+    # environment
+    env_id: str = "CooHOI-Carry-v0"
+    env_kwargs: dict = field(default_factory=dict)  # CarryConfig overrides (mass, init, distances, ...)
+    num_envs: int = 4096
+    device: str = "cpu"  # collection and learning device ("cuda" when present)
+    seed: int = 0
+    # run length and bookkeeping
+    total_frames: int = 4096 * 32 * 15000  # env steps (one per world per control step)
+    checkpoint_every: int = 50  # iterations between checkpoints (and at the end)
+    # PPO (paper table)
+    horizon: int = 32
+    num_epochs: int = 6
+    ppo_minibatch: int = 16384
+    lr: float = 2e-5
+    gamma: float = 0.99
+    lmbda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 0.0
+    critic_coeff: float = 5.0
+    loss_critic_type: str = "l2"
+    max_grad_norm: float = 1.0
+    normalize_advantage: bool = True
+    normalize_value: bool = True
+    # AMP (paper appendix; ASE defaults where the paper is silent)
+    motion_set: str = ""  # "" = the bundled coohoi_envs.motions.DEFAULT_MOTION_SET
+    amp_obs_steps: int = 2
+    amp_minibatch: int = 4096
+    disc_lr: Optional[float] = None  # None = lr
+    disc_grad_penalty: float = 5.0
+    disc_logit_reg: float = 0.01
+    disc_weight_decay: float = 1e-4
+    style_reward_scale: float = 2.0
+    task_reward_weight: float = 0.5
+    style_reward_weight: float = 0.5
+    replay_size: int = 200_000  # policy AMP samples kept for the discriminator
+    # networks and numerics
+    net: NetConfig = field(default_factory=NetConfig)
+    bf16: bool = False  # bfloat16 autocast for every network forward (CPU/CUDA)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.net, dict):
+            self.net = NetConfig(**self.net)
+        positive = ("num_envs", "horizon", "num_epochs", "ppo_minibatch", "amp_minibatch", "replay_size",
+                    "checkpoint_every", "total_frames")
+        for name in positive:
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be a positive int, got {v!r}")
+        if self.amp_obs_steps < 2:
+            raise ValueError(f"amp_obs_steps must be >= 2, got {self.amp_obs_steps}")
+        for name in ("lr", "gamma", "lmbda", "clip_epsilon"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)!r}")
+        if self.loss_critic_type not in ("l1", "l2", "smooth_l1"):
+            raise ValueError(f"loss_critic_type={self.loss_critic_type!r}")
+        self.env_kwargs = dict(self.env_kwargs)
+
+    @property
+    def frames_per_iteration(self) -> int:
+        return self.num_envs * self.horizon
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "AmpConfig":
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in known})
+
+
+def _cpu() -> AmpConfig:
+    net = NetConfig(actor_hidden=(512, 256), critic_hidden=(512, 256), disc_hidden=(512, 256))
+    return AmpConfig(num_envs=64, horizon=32, num_epochs=2, ppo_minibatch=1024, amp_minibatch=512, lr=1e-4,
+                     replay_size=32768, total_frames=2_000_000, checkpoint_every=25, net=net)
+
+
+def _tiny() -> AmpConfig:
+    net = NetConfig(actor_hidden=(32,), critic_hidden=(32,), disc_hidden=(32,))
+    return AmpConfig(num_envs=4, horizon=8, num_epochs=2, ppo_minibatch=16, amp_minibatch=16, lr=1e-3,
+                     replay_size=256, total_frames=4 * 8 * 3, checkpoint_every=1, net=net)
+
+
+PRESETS = {"paper": AmpConfig, "cpu": _cpu, "tiny": _tiny}
+
+
+def preset(name: str, **overrides: Any) -> AmpConfig:
+    """A preset's config with field overrides (``net`` may be a dict of ``NetConfig`` fields to change)."""
+    if name not in PRESETS:
+        raise ValueError(f"preset={name!r}; choose one of {sorted(PRESETS)}")
+    cfg = PRESETS[name]()
+    net = overrides.pop("net", None)
+    if net:
+        cfg = replace(cfg, net=replace(cfg.net, **net))
+    return replace(cfg, **overrides)
+
+
+def parse_assignments(items: Sequence[str]) -> dict[str, Any]:
+    """``["lr=3e-4", "net.actor_hidden=64,64", "init=mixed"]`` → nested dict of Python values."""
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"expected KEY=VALUE, got {item!r}")
+        key, raw = item.split("=", 1)
+        try:
+            value = ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            value = raw  # a bare string
+        parts = key.split(".")
+        d = out
+        for p in parts[:-1]:
+            d = d.setdefault(p, {})
+        d[parts[-1]] = value
+    return out

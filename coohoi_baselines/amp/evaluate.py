@@ -1,0 +1,64 @@
+"""``coohoi evaluate`` for AMP checkpoints: rebuild the actor, run batched episodes, print the table.
+
+Observation-noise level L means ``obs_noise_std = L · noise_unit`` metres (default unit 0.01 m,
+so levels 0–4 are 0–4 cm of Gaussian noise on the task features g; see docs/baselines.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+from coohoi_envs.humanoid import NUM_DOF
+
+from ..common.checkpoint import load_checkpoint, resolve_checkpoint
+from ..common.envs import env_id_kwargs, make_env
+from ..common.evaluation import MAX_EVAL_WORLDS, run_episodes, summarise, table_row, write_tables
+from ..common.networks import PolicyNet, make_actor
+from .config import AmpConfig
+
+DEFAULT_NOISE_UNIT = 0.01  # metres of Gaussian std per noise level
+
+def load_policy(ckpt: dict[str, Any], device: Any = "cpu") -> tuple[PolicyNet, Any]:
+    """(PolicyNet, ProbabilisticActor) from an AMP checkpoint, in eval mode."""
+    cfg = AmpConfig.from_dict(ckpt["config"])
+    policy = PolicyNet(int(ckpt["obs_dim"]), int(ckpt.get("act_dim", NUM_DOF)), cfg.net)
+    policy.load_state_dict(ckpt["models"]["policy"])
+    policy.to(device).eval()
+    return policy, make_actor(policy, distribution=cfg.net.distribution)
+
+def evaluate_amp(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int = 4,
+                 obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
+                 env_overrides: Optional[dict] = None, device: str = "cpu", method: str = "CooHOI (AMP, ours)",
+                 video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True) -> list[dict]:
+    """Evaluate, print the paper-format table, write ``<run>/eval.{csv,md}`` (or ``out_stem``)."""
+    path = resolve_checkpoint(run_or_checkpoint)
+    ckpt = load_checkpoint(path, map_location=device)
+    cfg = AmpConfig.from_dict(ckpt["config"])
+    _, actor = load_policy(ckpt, device)
+    kwargs = dict(cfg.env_kwargs)
+    kwargs["init"] = "default"  # evaluate from standing starts, not motion-clip states (override: --env-set)
+    kwargs.update(env_overrides or {})
+    kwargs.pop("obs_noise_std", None)
+    rows = []
+    for level in obs_noise:
+        env = make_env(cfg.env_id, min(episodes, MAX_EVAL_WORLDS), 1, device, None,
+                       obs_noise_std=float(level) * noise_unit, **kwargs)
+        stats = []
+        for s in range(seeds):
+            stats.append(run_episodes(env, actor, episodes, seed=1000 + s))
+            if progress:
+                print(f"  noise {level:g} seed {s}: SR {100 * stats[-1].success.mean():.2f}%", flush=True)
+        summary = summarise(stats)
+        conf = env.config
+        rows.append(table_row(1, method, conf.mass, conf.target_distance, float(level), summary))
+    stem = out_stem or path.parent / "eval"
+    csv_path, md_path = write_tables(rows, Path(stem))
+    if video is not None:
+        from ..common.video import record_video
+
+        venv = make_env(cfg.env_id, 1, 1, device, None, **kwargs)
+        record_video(venv, actor, Path(video), episodes=2)
+    return rows
+
+__all__ = ["evaluate_amp", "load_policy", "DEFAULT_NOISE_UNIT", "env_id_kwargs"]

@@ -1,0 +1,270 @@
+"""The AMP trainer: collect → style reward → GAE → PPO epochs + discriminator steps → normalisers.
+
+Read top to bottom like CleanRL's or TorchRL's PPO examples: ``iteration()`` is one update.
+All state needed to continue a run exactly (networks, optimisers, normalisers, replay buffer,
+RNGs, the physics of every world and the collector's current observation) goes into one
+checkpoint (``state_dict``), written atomically every ``checkpoint_every`` iterations.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import LazyTensorStorage, ReplayBuffer
+from torchrl.objectives.value import GAE
+from tqdm import tqdm
+
+from coohoi_envs.coop_common import TERM_KEYS
+from coohoi_envs.humanoid import NUM_DOF
+from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
+from coohoi_envs.observations import AMP_FEATURE_DIM
+
+from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint, rng_state, save_checkpoint, set_rng_state
+from ..common.collect import AMP_STACK_KEY, GROUP, NonFiniteError, RolloutCollector, check_finite
+from ..common.env_state import get_env_state, set_env_state
+from ..common.envs import make_env
+from ..common.logger import RunLogger
+from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
+from ..common.normalization import RunningNorm, RunningValueNorm
+from ..common.ppo import ValueNormClipPPOLoss, group_keys
+from .config import AmpConfig
+from .discriminator import discriminator_loss, style_reward
+
+CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
+INFO = ("next", GROUP, "info")
+
+
+class AmpTrainer:
+    """PPO + AMP on ``CoopCarryTorchEnv`` (num_agents = 1). ``out_dir=None`` trains without files."""
+
+    def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
+                 tensorboard: bool = True) -> None:
+        self.cfg = cfg
+        self.out_dir = None if out_dir is None else Path(out_dir)
+        self.device = torch.device(cfg.device)
+        torch.manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
+        self.env = make_env(cfg.env_id, cfg.num_envs, 1, self.device, cfg.seed, **cfg.env_kwargs)
+        self.motion = MotionLibrary.from_file(cfg.motion_set or DEFAULT_MOTION_SET)
+        obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
+
+        # networks: one observation normaliser shared by actor and critic
+        self.obs_norm = RunningNorm(obs_dim, clip=cfg.net.obs_clip)
+        self.policy = PolicyNet(obs_dim, NUM_DOF, cfg.net, self.obs_norm).to(self.device)
+        value_norm = RunningValueNorm(shape=1) if cfg.normalize_value else None
+        self.value = ValueNet(obs_dim, cfg.net, self.obs_norm, value_norm).to(self.device)
+        self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
+        self.actor = make_actor(self.policy, distribution=cfg.net.distribution)
+        self.critic = make_critic(self.value)
+
+        keys = group_keys(GROUP)
+        self.gae = GAE(gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=self.critic, average_gae=False)
+        self.gae.set_keys(**{k: keys[k] for k in ("advantage", "value_target", "value", "reward", "done",
+                                                   "terminated")})
+        self.loss = ValueNormClipPPOLoss(
+            self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_bonus=cfg.entropy_coeff > 0,
+            entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None, critic_coeff=cfg.critic_coeff,
+            loss_critic_type=cfg.loss_critic_type, normalize_advantage=cfg.normalize_advantage,
+            value_norm=self.value.value_norm if cfg.normalize_value else None, functional=False,
+        )
+        self.loss.set_keys(**keys)
+        params = [p for p in list(self.policy.parameters()) + list(self.value.parameters()) if p.requires_grad]
+        self.optim = torch.optim.Adam(params, lr=cfg.lr)
+        self.disc_optim = torch.optim.Adam(self.disc.parameters(), lr=cfg.disc_lr or cfg.lr)
+        self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
+
+        self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
+        self.iteration_count, self.frames = 0, 0
+        self.logger: Optional[RunLogger] = None
+        ckpt = self.checkpoint_path
+        if resume and ckpt is not None and ckpt.exists():
+            self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
+        elif ckpt is not None and ckpt.exists():
+            raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
+        if self.out_dir is not None:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
+            self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
+
+    @property
+    def checkpoint_path(self) -> Optional[Path]:
+        return None if self.out_dir is None else self.out_dir / CHECKPOINT_NAME
+
+    def _autocast(self):
+        return torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.bf16)
+
+    # ------------------------------------------------------------------ one update
+    def iteration(self) -> dict[str, float]:
+        """Collect one rollout and update actor, critic, discriminator and normalisers."""
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        with self._autocast():
+            td = self.collector.collect(cfg.horizon)
+        t_collect = time.perf_counter() - t0
+        self._check_batch(td)
+
+        # rewards: r = w_G r_G + w_S r_S, with r_S from the discriminator before its update
+        amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
+        with torch.no_grad(), self._autocast():
+            r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
+        r_task = td.get(("next", GROUP, "reward"))
+        td.set(("next", GROUP, "task_reward"), r_task)
+        td.set(("next", GROUP, "style_reward"), r_style)
+        td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
+
+        with torch.no_grad(), self._autocast():
+            self.gae(td)
+        check_finite("value targets", td.get((GROUP, "value_target")))
+        if cfg.normalize_value:
+            self.value.value_norm.update(td.get((GROUP, "value_target")))
+
+        flat = td.reshape(-1)
+        amp_policy = amp.reshape(-1, amp.shape[-1])
+        n = flat.shape[0]
+        n_mb = max(1, math.ceil(n / cfg.ppo_minibatch))
+        stats: dict[str, list[float]] = {}
+        expert_seen = []
+        for _ in range(cfg.num_epochs):
+            perm = torch.randperm(n, device=self.device)
+            for idx in perm.chunk(n_mb):
+                self._ppo_step(flat[idx], stats)
+                expert_seen.append(self._disc_step(amp_policy, stats))
+        self.replay.extend(amp_policy.detach())
+
+        # normalisers: fixed during the iteration, folded in after it
+        self.obs_norm.update(td.get((GROUP, "observation")))
+        self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
+
+        self.iteration_count += 1
+        self.frames += cfg.frames_per_iteration
+        dt = time.perf_counter() - t0
+        return self._metrics(td, stats, dt, t_collect)
+
+    def _check_batch(self, td: TensorDictBase) -> None:
+        for key in ((GROUP, "observation"), ("next", GROUP, "observation"), ("next", GROUP, "reward"),
+                    AMP_STACK_KEY, (GROUP, "action")):
+            check_finite("collected " + "/".join(key), td.get(key))
+
+    def _ppo_step(self, mb: TensorDictBase, stats: dict[str, list[float]]) -> None:
+        with self._autocast():
+            out = self.loss(mb)
+        loss = out["loss_objective"] + out["loss_critic"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
+        check_finite("PPO loss", loss.detach())
+        self.optim.zero_grad(set_to_none=True)
+        loss.backward()
+        params = [p for g in self.optim.param_groups for p in g["params"]]
+        gnorm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
+        check_finite("PPO gradient norm", gnorm)
+        self.optim.step()
+        for k in ("loss_objective", "loss_critic", "kl_approx", "clip_fraction", "explained_variance", "entropy"):
+            if k in out:
+                stats.setdefault("ppo/" + k, []).append(float(out[k].detach().float().mean()))
+        stats.setdefault("ppo/grad_norm", []).append(float(gnorm))
+
+    def _disc_step(self, amp_policy: torch.Tensor, stats: dict[str, list[float]]) -> torch.Tensor:
+        cfg, mb = self.cfg, self.cfg.amp_minibatch
+        n_replay = mb // 2 if len(self.replay) >= mb // 2 else 0
+        cur = amp_policy[torch.randint(amp_policy.shape[0], (mb - n_replay,), device=self.device)]
+        policy = torch.cat((cur, self.replay.sample(n_replay))) if n_replay else cur
+        expert = torch.as_tensor(self.motion.sample_amp_obs(mb, self.np_rng, num_steps=cfg.amp_obs_steps),
+                                 dtype=torch.float32, device=self.device)
+        with self._autocast():
+            out = discriminator_loss(self.disc, expert, policy, cfg.disc_grad_penalty, cfg.disc_logit_reg,
+                                     cfg.disc_weight_decay)
+        check_finite("discriminator loss", out.loss.detach())
+        self.disc_optim.zero_grad(set_to_none=True)
+        out.loss.backward()
+        gnorm = torch.nn.utils.clip_grad_norm_(self.disc.parameters(), self.cfg.max_grad_norm * 10)
+        check_finite("discriminator gradient norm", gnorm)
+        self.disc_optim.step()
+        for k in ("loss", "grad_penalty", "acc_motion", "acc_policy", "logit_motion", "logit_policy"):
+            stats.setdefault("disc/" + k, []).append(float(getattr(out, k).detach()))
+        return expert
+
+    def _metrics(self, td: TensorDictBase, stats: dict[str, list[float]], dt: float, t_collect: float) -> dict:
+        m = {k: float(np.mean(v)) for k, v in stats.items()}
+        for k in TERM_KEYS + ("reward_task",):
+            m["reward/" + k.removeprefix("reward_")] = float(td.get(INFO + (k,)).mean())
+        m["reward/style"] = float(td.get(("next", GROUP, "style_reward")).mean())
+        m["reward/total"] = float(td.get(("next", GROUP, "reward")).mean())
+        done = td.get(("next", "done"))[..., 0]
+        ended = int(done.sum())
+        m["episodes/ended"] = ended
+        success = td.get(INFO + ("success",))[..., 0] > 0
+        reason = td.get(INFO + ("termination_reason",))[..., 0]
+        dist = td.get(INFO + ("distance_to_target",))[..., 0]
+        m["episodes/success_rate"] = float(success[done].float().mean()) if ended else math.nan
+        m["episodes/fall_rate"] = float((reason[done] == 1).float().mean()) if ended else math.nan
+        m["episodes/final_distance"] = float(dist[done].mean()) if ended else math.nan
+        m["time/fps"] = self.cfg.frames_per_iteration / dt
+        m["time/collect_fps"] = self.cfg.frames_per_iteration / max(t_collect, 1e-9)
+        m["time/iteration_s"] = dt
+        return m
+
+    # ------------------------------------------------------------------ the loop
+    def train(self, max_iterations: Optional[int] = None, progress: bool = True, save_final: bool = True) -> None:
+        """Iterate until ``total_frames`` (or ``max_iterations`` more iterations), logging and checkpointing."""
+        cfg = self.cfg
+        bar = tqdm(total=cfg.total_frames, initial=min(self.frames, cfg.total_frames), unit="frame",
+                   disable=not progress, dynamic_ncols=True)
+        done_iters = 0
+        try:
+            while self.frames < cfg.total_frames and (max_iterations is None or done_iters < max_iterations):
+                m = self.iteration()
+                done_iters += 1
+                if self.logger is not None:
+                    self.logger.log(self.iteration_count, self.frames, m)
+                bar.update(min(cfg.frames_per_iteration, cfg.total_frames - bar.n))
+                bar.set_postfix(fps=f"{m['time/fps']:.0f}", r=f"{m['reward/total']:.3f}",
+                                sr=f"{m['episodes/success_rate']:.2f}", acc=f"{m['disc/acc_policy']:.2f}")
+                if self.checkpoint_path is not None and self.iteration_count % cfg.checkpoint_every == 0:
+                    self.save()
+        finally:
+            bar.close()
+            if self.logger is not None:
+                self.logger.flush()
+        if save_final and self.checkpoint_path is not None and self.iteration_count % cfg.checkpoint_every != 0:
+            self.save()
+
+    # ------------------------------------------------------------------ checkpoints
+    def save(self, path: Optional[Path] = None) -> Path:
+        return save_checkpoint(path or self.checkpoint_path, self.state_dict())
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything to continue exactly; tensors and plain Python only (``weights_only`` loads)."""
+        return {
+            "format": CHECKPOINT_FORMAT, "kind": "amp", "config": self.cfg.to_dict(),
+            "obs_dim": int(self.env.core.obs_dim), "act_dim": NUM_DOF, "num_agents": 1,
+            "iteration": self.iteration_count, "frames": self.frames,
+            "models": {"policy": self.policy.state_dict(), "value": self.value.state_dict(),
+                       "discriminator": self.disc.state_dict()},
+            "optim": {"ppo": self.optim.state_dict(), "discriminator": self.disc_optim.state_dict()},
+            "replay": self.replay.state_dict(),
+            "rng": rng_state({"motion": self.np_rng}),
+            "env_state": get_env_state(self.env),
+            "collector": self.collector.state_dict(),
+        }
+
+    def load_state_dict(self, ckpt: dict[str, Any]) -> None:
+        if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("kind") != "amp":
+            raise ValueError(f"not an AMP checkpoint (format={ckpt.get('format')!r}, kind={ckpt.get('kind')!r})")
+        self.policy.load_state_dict(ckpt["models"]["policy"])
+        self.value.load_state_dict(ckpt["models"]["value"])
+        self.disc.load_state_dict(ckpt["models"]["discriminator"])
+        self.optim.load_state_dict(ckpt["optim"]["ppo"])
+        self.disc_optim.load_state_dict(ckpt["optim"]["discriminator"])
+        self.replay.load_state_dict(ckpt["replay"])
+        set_env_state(self.env, ckpt["env_state"])
+        self.collector.load_state_dict(ckpt["collector"])
+        set_rng_state(ckpt["rng"], {"motion": self.np_rng})
+        self.iteration_count, self.frames = int(ckpt["iteration"]), int(ckpt["frames"])
+
+
+__all__ = ["AmpTrainer", "NonFiniteError", "CHECKPOINT_FORMAT"]

@@ -1,0 +1,111 @@
+"""Batched rollout collection over a TorchRL env, with AMP feature stacking across steps.
+
+One process, one env of batch size ``[B]`` (``CoopCarryTorchEnv``: ``mujoco.batch`` steps all
+worlds at once), one batched policy call per step. Works for any number of agents N in the
+``"humanoid"`` group, so the AMP (N = 1) and MAPPO (N ≥ 2) trainers share it.
+
+AMP stacking: each agent keeps the last K frames of its AMP features (``amp_obs``, 105 per
+frame). A transition s_t → s_{t+1} is scored on ``[a_{t-K+2}, ..., a_t, a_{t+1}]`` (oldest
+first, the layout of ``MotionLibrary.sample_amp_obs``). At a done step ``a_{t+1}`` is the
+*final* frame of the ending episode (the env's ``("next", ...)`` entry, before the reset); the
+history then restarts from the new episode's first frame, repeated K times, so no stack ever
+mixes two episodes.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.envs import EnvBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+GROUP = "humanoid"
+AMP_KEY = (GROUP, "info", "amp_obs")
+AMP_STACK_KEY = (GROUP, "amp_stack")  # (B, T, N, K*105) features of each transition
+
+
+class NonFiniteError(RuntimeError):
+    """Raised when a batch, loss or gradient holds NaN/inf, before anything is updated."""
+
+
+def check_finite(name: str, x: torch.Tensor) -> None:
+    """Raise ``NonFiniteError`` naming ``name`` and the first bad index if ``x`` is not all finite."""
+    bad = ~torch.isfinite(x)
+    if bad.any():
+        idx = tuple(int(i) for i in bad.nonzero()[0])
+        raise NonFiniteError(f"{name} holds {int(bad.sum())} non-finite value(s) (first at index {idx}: "
+                             f"{x[idx].item()}); refusing to update the networks with it")
+
+
+class AmpHistory:
+    """Per-world, per-agent ring of the last K AMP frames."""
+
+    def __init__(self, num_steps: int) -> None:
+        if num_steps < 2:
+            raise ValueError(f"amp_obs_steps must be >= 2 (a transition), got {num_steps}")
+        self.K = num_steps
+        self.frames: Optional[torch.Tensor] = None  # (B, N, K, F)
+
+    def reset(self, amp: torch.Tensor, mask: Optional[torch.Tensor] = None) -> None:
+        """Restart the history of worlds ``mask`` (all) from frame ``amp`` (B, N, F)."""
+        fresh = amp.unsqueeze(-2).expand(*amp.shape[:-1], self.K, amp.shape[-1])
+        if self.frames is None or mask is None:
+            self.frames = fresh.clone()
+        else:
+            m = mask.reshape(-1, *([1] * (fresh.ndim - 1)))
+            self.frames = torch.where(m, fresh, self.frames)
+
+    def push(self, amp_next: torch.Tensor) -> torch.Tensor:
+        """Append frame ``a_{t+1}``; returns the transition's stack (B, N, K*F), oldest first."""
+        self.frames = torch.cat((self.frames[..., 1:, :], amp_next.unsqueeze(-2)), dim=-2)
+        return self.frames.flatten(-2)
+
+
+class RolloutCollector:
+    """Steps ``env`` with ``policy`` for T steps at a time; keeps the env's current tensordict."""
+
+    def __init__(self, env: EnvBase, policy: Any, amp_steps: int = 2, device: Any = "cpu") -> None:
+        self.env, self.policy, self.device = env, policy, torch.device(device)
+        self.history = AmpHistory(amp_steps)
+        self.td: Optional[TensorDictBase] = None
+
+    def reset(self) -> None:
+        self.td = self.env.reset()
+        self.history.reset(self.td.get(AMP_KEY))
+
+    @torch.no_grad()
+    def collect(self, horizon: int, exploration: ExplorationType = ExplorationType.RANDOM) -> TensorDictBase:
+        """A (B, T) tensordict of transitions with ``("next", ...)`` and ``AMP_STACK_KEY``."""
+        if self.td is None:
+            self.reset()
+        steps = []
+        with set_exploration_type(exploration):
+            for _ in range(horizon):
+                td = self.policy(self.td)
+                td, nxt = self.env.step_and_maybe_reset(td)
+                td.set(AMP_STACK_KEY, self.history.push(td.get(("next",) + AMP_KEY)))
+                done = td.get(("next", "done")).reshape(-1)
+                if done.any():
+                    self.history.reset(nxt.get(AMP_KEY), done)
+                steps.append(td)
+                self.td = nxt
+        return torch.stack(steps, dim=1)
+
+    # -------------------------------------------------------------- resume support
+    def state_dict(self) -> dict[str, Any]:
+        """The current observation tensordict (as (key, tensor) pairs) and the AMP history."""
+        leaves = None if self.td is None else [
+            (k if isinstance(k, tuple) else (k,), v) for k, v in self.td.items(True, True)]
+        return {"td": leaves, "history": self.history.frames}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if state["td"] is None:
+            self.td = None
+            return
+        td = self.env.full_observation_spec.zero().update(self.env.full_done_spec.zero())
+        for key, value in state["td"]:
+            td.set(tuple(key), value.to(self.env.device))
+        self.td = td
+        self.history.frames = state["history"]

@@ -1,0 +1,138 @@
+"""Networks shared by the AMP and MAPPO trainers: actor, critic, discriminator (plain ``nn.Module``)
+and their TorchRL wrappers (``ProbabilisticActor``, ``ValueOperator``).
+
+The actor's architecture and its state-dict keys are the contract between the single-agent AMP
+checkpoint and the cooperative MAPPO actor (one parameter set shared by every agent): build both
+with ``PolicyNet(obs_dim, act_dim, NetConfig)`` and ``policy.load_state_dict(ckpt["models"]["policy"])``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import torch
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.modules import IndependentNormal, ProbabilisticActor, TanhNormal, ValueOperator
+
+from .normalization import RunningNorm, RunningValueNorm  # noqa: F401  (re-exported)
+
+ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
+DISTRIBUTIONS = ("normal", "tanh_normal")
+
+
+@dataclass
+class NetConfig:
+    """Network sizes and the action distribution (plain data: stored in checkpoints)."""
+
+    actor_hidden: tuple[int, ...] = (1024, 1024, 512)
+    critic_hidden: tuple[int, ...] = (1024, 1024, 512)
+    disc_hidden: tuple[int, ...] = (1024, 1024, 512)
+    activation: str = "relu"
+    distribution: str = "normal"  # "normal" (AMP's Gaussian, actions clipped by the env) | "tanh_normal"
+    log_std_init: float = -2.9  # AMP/ASE: sigma = exp(-2.9) ~ 0.055, fixed
+    learn_log_std: bool = False
+    obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
+
+    def __post_init__(self) -> None:
+        for name in ("actor_hidden", "critic_hidden", "disc_hidden"):
+            sizes = tuple(int(h) for h in getattr(self, name))
+            if not sizes or min(sizes) < 1:
+                raise ValueError(f"{name} must be a non-empty list of positive sizes, got {getattr(self, name)!r}")
+            setattr(self, name, sizes)
+        if self.activation not in ACTIVATIONS:
+            raise ValueError(f"activation={self.activation!r}; choose one of {sorted(ACTIVATIONS)}")
+        if self.distribution not in DISTRIBUTIONS:
+            raise ValueError(f"distribution={self.distribution!r}; choose one of {DISTRIBUTIONS}")
+
+
+def build_mlp(in_dim: int, hidden: Sequence[int], out_dim: int, activation: str = "relu") -> nn.Sequential:
+    """Linear-activation stack ending in a linear layer of ``out_dim`` (no output activation)."""
+    layers: list[nn.Module] = []
+    d = in_dim
+    for h in hidden:
+        layers += [nn.Linear(d, h), ACTIVATIONS[activation]()]
+        d = h
+    layers.append(nn.Linear(d, out_dim))
+    return nn.Sequential(*layers)
+
+
+class PolicyNet(nn.Module):
+    """obs → (loc, scale): normaliser, MLP, and a state-independent log-std (fixed or learned)."""
+
+    def __init__(self, obs_dim: int, act_dim: int, cfg: NetConfig, obs_norm: Optional[RunningNorm] = None) -> None:
+        super().__init__()
+        self.obs_norm = obs_norm if obs_norm is not None else RunningNorm(obs_dim, clip=cfg.obs_clip)
+        self.mlp = build_mlp(obs_dim, cfg.actor_hidden, act_dim, cfg.activation)
+        nn.init.uniform_(self.mlp[-1].weight, -0.01, 0.01)  # small initial actions (AMP/ASE)
+        nn.init.zeros_(self.mlp[-1].bias)
+        self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.log_std_init)), requires_grad=cfg.learn_log_std)
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        loc = self.mlp(self.obs_norm(obs)).float()
+        return loc, self.log_std.exp().expand_as(loc)
+
+
+class ValueNet(nn.Module):
+    """input → value in reward units: the MLP predicts the *normalised* value, which the value
+    normaliser maps back (``value_norm.denormalize``); the PPO loss regresses in normalised space.
+    ``value_norm=None`` (no value normalisation): the MLP predicts the value directly."""
+
+    def __init__(self, in_dim: int, cfg: NetConfig, in_norm: Optional[RunningNorm] = None,
+                 value_norm: Optional[RunningValueNorm] = None) -> None:
+        super().__init__()
+        self.in_norm = in_norm if in_norm is not None else RunningNorm(in_dim, clip=cfg.obs_clip)
+        self.mlp = build_mlp(in_dim, cfg.critic_hidden, 1, cfg.activation)
+        self.value_norm = value_norm
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        v = self.mlp(self.in_norm(x)).float()
+        return v if self.value_norm is None else self.value_norm.denormalize(v)
+
+
+class Discriminator(nn.Module):
+    """Stacked AMP features (K·105) → logit of "this transition comes from the motion data"."""
+
+    def __init__(self, in_dim: int, cfg: NetConfig, amp_norm: Optional[RunningNorm] = None) -> None:
+        super().__init__()
+        self.amp_norm = amp_norm if amp_norm is not None else RunningNorm(in_dim, clip=cfg.obs_clip)
+        self.mlp = build_mlp(in_dim, cfg.disc_hidden, 1, cfg.activation)
+        nn.init.uniform_(self.mlp[-1].weight, -1.0, 1.0)  # ASE initialises the logit layer this way
+        nn.init.zeros_(self.mlp[-1].bias)
+
+    def logits_normalised(self, x_norm: torch.Tensor) -> torch.Tensor:
+        """Logits of already-normalised features (the gradient penalty differentiates w.r.t. these)."""
+        return self.mlp(x_norm).float().squeeze(-1)
+
+    def forward(self, amp: torch.Tensor) -> torch.Tensor:
+        return self.logits_normalised(self.amp_norm(amp))
+
+    def logit_weights(self) -> torch.Tensor:
+        """The last layer's weights (logit regularisation)."""
+        return self.mlp[-1].weight
+
+    def all_weights(self) -> list[torch.Tensor]:
+        """Every linear layer's weight matrix (weight decay)."""
+        return [m.weight for m in self.mlp if isinstance(m, nn.Linear)]
+
+
+def make_actor(policy: PolicyNet, obs_key=("humanoid", "observation"), action_key=("humanoid", "action"),
+               distribution: str = "normal") -> ProbabilisticActor:
+    """TorchRL actor: writes ``action``, ``loc``, ``scale`` and ``action_log_prob`` beside ``action_key``."""
+    prefix = action_key[:-1] if isinstance(action_key, tuple) else ()
+    loc_key, scale_key = prefix + ("loc",), prefix + ("scale",)
+    module = TensorDictModule(policy, in_keys=[obs_key], out_keys=[loc_key, scale_key])
+    dist = IndependentNormal if distribution == "normal" else TanhNormal
+    kwargs = {"tanh_loc": False} if distribution == "normal" else {"low": -1.0, "high": 1.0}
+    return ProbabilisticActor(
+        module, in_keys={"loc": loc_key, "scale": scale_key}, out_keys=[action_key],
+        distribution_class=dist, distribution_kwargs=kwargs, return_log_prob=True,
+        log_prob_key=prefix + ("action_log_prob",),
+    )
+
+
+def make_critic(value: ValueNet, in_key=("humanoid", "observation"),
+                value_key=("humanoid", "state_value")) -> ValueOperator:
+    """TorchRL critic writing the (reward-unit) value to ``value_key``."""
+    return ValueOperator(value, in_keys=[in_key], out_keys=[value_key])

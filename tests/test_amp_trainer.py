@@ -1,0 +1,139 @@
+"""AMP trainer end to end on tiny nets: logs, checkpoints, exact resume, killed runs, NaN guard, evaluation."""
+
+import csv
+
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("torchrl")
+
+from coohoi_baselines.amp.config import preset  # noqa: E402
+from coohoi_baselines.amp.evaluate import evaluate_amp, load_policy  # noqa: E402
+from coohoi_baselines.amp.trainer import AmpTrainer  # noqa: E402
+from coohoi_baselines.common.checkpoint import load_checkpoint  # noqa: E402
+from coohoi_baselines.common.collect import NonFiniteError  # noqa: E402
+from coohoi_envs.cli import main  # noqa: E402
+
+# short episodes so that dones, resets and AMP history restarts happen inside a few iterations
+ENV = {"max_episode_steps": 6, "agent_distance": (1.0, 2.0), "target_distance": (1.0, 2.0)}
+
+
+def tiny(**kw):
+    return preset("tiny", env_kwargs=dict(ENV), seed=3, **kw)
+
+
+def _params(tr):
+    sd = {}
+    for name, mod in (("policy", tr.policy), ("value", tr.value), ("disc", tr.disc)):
+        sd.update({f"{name}.{k}": v.clone() for k, v in mod.state_dict().items()})
+    return sd
+
+
+def test_cli_tiny_run_writes_logs_and_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    rc = main(["train", "amp", "--preset", "tiny", "--num-envs", "4", "--total-frames", "96", "--out", str(out),
+               "--seed", "1", "--no-progress", "--env-set", "max_episode_steps=6"])
+    assert rc == 0
+    rows = list(csv.DictReader(open(out / "metrics.csv")))
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
+    for col in ("reward/walk", "reward/held", "reward/carry", "reward/face", "reward/target", "reward/style",
+                "reward/total", "disc/acc_motion", "disc/acc_policy", "episodes/success_rate", "time/fps"):
+        assert col in rows[0], col
+    assert any(p.name.startswith("events.out.tfevents") for p in (out / "tb").iterdir())
+    ckpt = torch.load(out / "checkpoint.pt", weights_only=True)  # plain data only
+    assert ckpt["kind"] == "amp" and ckpt["iteration"] == 3 and ckpt["frames"] == 96
+    assert set(ckpt["models"]) == {"policy", "value", "discriminator"}
+    assert "obs_norm.mean" in ckpt["models"]["policy"]
+    with pytest.raises(FileExistsError):  # never clobbers a run silently
+        AmpTrainer(tiny(), out)
+
+
+def test_resume_continues_exactly_and_a_killed_run_loses_at_most_one_interval(tmp_path):
+    # uninterrupted: 5 iterations, checkpoint every 2
+    a = AmpTrainer(tiny(checkpoint_every=2, total_frames=10_000), tmp_path / "a", tensorboard=False)
+    a.train(max_iterations=5, progress=False, save_final=False)
+    want = _params(a)
+    # "killed" after 5 iterations without a final checkpoint: the last one is at iteration 4
+    b = AmpTrainer(tiny(checkpoint_every=2, total_frames=10_000), tmp_path / "b", tensorboard=False)
+    b.train(max_iterations=5, progress=False, save_final=False)
+    del b
+    c = AmpTrainer(tiny(checkpoint_every=2, total_frames=10_000), tmp_path / "b", resume=True, tensorboard=False)
+    assert c.iteration_count == 4  # lost 1 iteration < one interval of 2
+    rows = list(csv.DictReader(open(tmp_path / "b" / "metrics.csv")))
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3, 4]  # the lost iteration's row is dropped
+    c.train(max_iterations=1, progress=False, save_final=False)
+    assert c.iteration_count == 5
+    got = _params(c)
+    assert got.keys() == want.keys()
+    for k in want:
+        assert torch.equal(got[k], want[k]), f"{k} differs after resume"
+    # and the logged metrics of the re-run iteration match the uninterrupted run
+    ra = list(csv.DictReader(open(tmp_path / "a" / "metrics.csv")))[4]
+    rc = list(csv.DictReader(open(tmp_path / "b" / "metrics.csv")))[4]
+    for k in ("reward/total", "disc/loss", "ppo/loss_critic"):
+        assert ra[k] == rc[k]
+
+
+def test_nan_in_batch_is_caught_before_the_update():
+    tr = AmpTrainer(tiny())
+    before = _params(tr)
+    collect = tr.collector.collect
+
+    def poisoned(horizon, **kw):
+        td = collect(horizon, **kw)
+        td["next", "humanoid", "reward"][1, 2] = float("nan")
+        return td
+
+    tr.collector.collect = poisoned
+    with pytest.raises(NonFiniteError, match=r"collected next/humanoid/reward .*non-finite.*index \(1, 2, 0, 0\)"):
+        tr.iteration()
+    after = _params(tr)
+    assert all(torch.equal(before[k], after[k]) for k in before)
+    assert tr.iteration_count == 0
+
+
+def test_inf_in_loss_is_caught(monkeypatch):
+    tr = AmpTrainer(tiny())
+    before = _params(tr)
+    with torch.no_grad():
+        tr.value.mlp[-1].bias.fill_(float("inf"))
+    with pytest.raises(NonFiniteError):
+        tr.iteration()
+    after = _params(tr)
+    assert all(torch.equal(before[k], after[k]) for k in before if not k.startswith("value.mlp"))
+
+
+def test_evaluate_table_and_deterministic_policy(tmp_path, capsys):
+    tr = AmpTrainer(tiny(), tmp_path / "run", tensorboard=False)
+    tr.train(max_iterations=1, progress=False)
+    rows = evaluate_amp(tmp_path / "run", episodes=6, seeds=2, obs_noise=[0, 2], progress=False)
+    assert len(rows) == 2 and rows[1]["Obs. noise"] == "2"
+    assert rows[0]["Agent Number"] == "Single Agent" and rows[0]["Weight (kg)"] == "[2,13]"
+    assert 0.0 <= float(rows[0]["Success Rate (%)"]) <= 100.0
+    assert (tmp_path / "run" / "eval.csv").exists() and (tmp_path / "run" / "eval.md").exists()
+    # CLI prints the Markdown table
+    assert main(["evaluate", str(tmp_path / "run"), "--episodes", "4", "--seeds", "1"]) == 0
+    assert "| Agent Number | Method | Weight (kg) | Distance (m)" in capsys.readouterr().out
+    # the loaded actor is the trained one, and its deterministic action is the mean
+    policy, _ = load_policy(load_checkpoint(tmp_path / "run"))
+    obs = torch.randn(5, 298)
+    assert torch.equal(policy(obs)[0], tr.policy(obs)[0])
+
+
+@pytest.mark.parametrize("opts", [
+    {"normalize_value": False},
+    {"net": {"distribution": "tanh_normal", "learn_log_std": True}},
+    {"amp_obs_steps": 3, "normalize_advantage": False},
+])
+def test_config_options_train(opts):
+    net = opts.pop("net", None)
+    cfg = tiny(**opts)
+    if net:
+        from dataclasses import replace
+
+        cfg = replace(cfg, net=replace(cfg.net, **net))
+    tr = AmpTrainer(cfg)
+    m = tr.iteration()
+    assert all(v == v for k, v in m.items() if not k.startswith("episodes/"))  # no NaN metrics
+    if cfg.net.learn_log_std:
+        assert tr.policy.log_std.requires_grad
