@@ -33,6 +33,39 @@ _UNSCALED_FIELDS = ("geom_quat",)  # per-world geometry fields that a uniform sc
 
 
 
+TERM_NAMES = ("reward_walk", "reward_held", "reward_carry", "reward_face", "reward_target")
+
+
+@dataclass
+class _Kinematics:
+    """World-frame state of selected worlds, gathered once per compute."""
+
+    body_pos: np.ndarray
+    body_mat: np.ndarray
+    body_vel: np.ndarray
+    body_ang: np.ndarray
+    root_pos: np.ndarray
+    root_quat: np.ndarray
+    root_vel: np.ndarray
+    c: np.ndarray  # cos / sin of each root's yaw
+    s: np.ndarray
+    dof_pos: np.ndarray
+    dof_vel: np.ndarray
+    obj_pos: np.ndarray
+    obj_quat: np.ndarray
+    obj_vel: np.ndarray
+    obj_ang: np.ndarray
+    handle: tuple  # world geometry of each agent's handle now
+    target: tuple  # ... and at the target pose
+    target_pos: np.ndarray
+    target_quat: np.ndarray
+    scale: np.ndarray
+    mass: np.ndarray
+    variant: np.ndarray
+    steps: np.ndarray
+    floor_contacts: np.ndarray
+
+
 @dataclass
 class StepResult:
     """Per-world, per-agent outputs of one control step (arrays over (B, A) or (B,))."""
@@ -114,6 +147,9 @@ class CarryCore:
         B, A = self.B, self.A
         self.scale = np.ones(B)
         self.variant = np.zeros(B, dtype=np.int64)
+        self._h_center, self._h_half, self._h_mat = np.zeros((B, A, 3)), np.ones((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1))
+        # the target handle's world geometry is fixed for an episode: vertices, held point, frame, stand point
+        self._target_geom = (np.zeros((B, A, 8, 3)), np.zeros((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1)), np.zeros((B, A, 3)))
         self.mass = np.full(B, self.asset.mass)
         self.handle = np.zeros((B, A), dtype=np.int64)
         self.target_pos = np.zeros((B, 3))
@@ -125,7 +161,6 @@ class CarryCore:
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
         self.obs_dim = obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM + int(config.observe_mass)
         self.obs_layout = obs_terms.observation_layout(config.observe_mass)
-        self._last: Optional[StepResult] = None
 
     # ------------------------------------------------------------------ resets
     def seed(self, seed: Optional[int]) -> None:
@@ -156,6 +191,7 @@ class CarryCore:
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
         self.target_pos[ids], self.target_quat[ids] = d.target_pos, d.target_quat
         self.target_mat[ids] = quat_to_mat(d.target_quat)
+        self._cache_handles(ids)
         self.steps[ids] = 0
 
         ix = self.idx
@@ -191,6 +227,16 @@ class CarryCore:
             bad = ids[ref.rows[depth < -MAX_START_PENETRATION]]
             if bad.size:
                 self.reset(bad, reference=False)
+
+    def _cache_handles(self, ids: np.ndarray) -> None:
+        """Per-episode handle boxes (object frame, scaled) and their world geometry at the target."""
+        pool, v, h, sc = self.pool, self.variant[ids][:, None], self.handle[ids], self.scale[ids][:, None, None]
+        center, half, hmat = pool.handle_center[v, h] * sc, pool.handle_half[v, h] * sc, pool.handle_mat[v, h]
+        self._h_center[ids], self._h_half[ids], self._h_mat[ids] = center, half, hmat
+        target = obs_terms.handle_world_geometry(self.target_pos[ids][:, None], self.target_mat[ids][:, None],
+                                                 center, half, hmat, self.cfg.stand_offset)
+        for cache, value in zip(self._target_geom, target):
+            cache[ids] = value
 
     def _apply_object_params(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         """Write each world's object dimensions, scale and mass as its own model fields."""
@@ -246,91 +292,109 @@ class CarryCore:
         return self.batch.warning[..., 1].sum(axis=1).astype(np.int64)
 
     # ------------------------------------------------------------------ observation & reward
-    def compute(self, ids: Optional[np.ndarray] = None) -> StepResult:
-        """Observations, rewards and terminations of the current state of worlds ``ids`` (all)."""
-        cfg, ix, A = self.cfg, self.idx, self.A
-        sel = slice(None) if ids is None else np.asarray(ids, dtype=np.int64)
-        xpos, xmat, xquat, sensor = self._xpos[sel], self._xmat[sel], self._xquat[sel], self._sensor[sel]
-        qpos, qvel = self._qpos[sel], self._qvel[sel]
-        scale, mass, handle_ids, steps = self.scale[sel], self.mass[sel], self.handle[sel], self.steps[sel]
-        variant = self.variant[sel][:, None]
-        target_pos, target_quat, target_mat = self.target_pos[sel], self.target_quat[sel], self.target_mat[sel]
+    def compute(self, ids: Optional[np.ndarray] = None, rewards: bool = True) -> StepResult:
+        """Observations, rewards and terminations of the current state of worlds ``ids`` (all).
+
+        ``rewards=False`` skips reward and termination terms (zeros): for worlds just reset,
+        whose first observation is all that is needed.
+        """
+        k = self._kinematics(slice(None) if ids is None else np.asarray(ids, dtype=np.int64))
+        B, A = k.body_pos.shape[:2]
+        obs = self._observe(k)
+        amp = obs_terms.amp_features(
+            k.root_pos, k.root_quat, k.root_vel, k.body_ang[:, :, 0], k.dof_pos, k.dof_vel,
+            k.body_pos[:, :, list(KEY_BODY_INDEX)], heading=(k.c, k.s),
+        ).astype(np.float32)
+        distance = terminations.distance_to_target(k.obj_pos, k.target_pos)
+        if rewards:
+            reward, terms = self._rewards(k)
+            terminated, reason = self._terminations(k)
+        else:
+            reward = np.zeros((B, A), np.float32)
+            terms = {name: np.zeros((B, A)) for name in TERM_NAMES}
+            terminated, reason = np.zeros(B, bool), np.zeros(B, np.int8)
+        return StepResult(
+            obs=obs, reward=reward, terms=terms, terminated=terminated,
+            truncated=k.steps >= self.cfg.max_episode_steps, reason=reason,
+            success=distance < self.cfg.success_radius, distance=distance, amp_obs=amp,
+        )
+
+    def _kinematics(self, sel) -> "_Kinematics":
+        ix = self.idx
+        xpos, xmat, sensor = self._xpos[sel], self._xmat[sel], self._sensor[sel]
         B = xpos.shape[0]
         body_pos = xpos[:, ix.body]  # (B, A, 15, 3)
-        body_mat = xmat[:, ix.body].reshape(B, A, -1, 3, 3)
+        body_mat = xmat[:, ix.body].reshape(B, self.A, -1, 3, 3)
         body_vel = sensor[:, ix.body_linvel]
-        body_ang = sensor[:, ix.body_angvel]
+        c, s = obs_terms.heading_from_mat(body_mat[:, :, 0])
         obj_pos = xpos[:, ix.object_body]
-        obj_quat = xquat[:, ix.object_body]
-        obj_mat = xmat[:, ix.object_body].reshape(B, 3, 3)
-        obj_vel = sensor[:, ix.object_linvel]
-        obj_ang = sensor[:, ix.object_angvel]
-        root_pos, root_quat = body_pos[:, :, 0], xquat[:, ix.body[:, 0]]
-        root_vel = body_vel[:, :, 0]
-        c, s_ = obs_terms.heading_from_mat(body_mat[:, :, 0])
-
-        sc = scale[:, None, None]
-        pool = self.pool
-        center = pool.handle_center[variant, handle_ids] * sc
-        half = pool.handle_half[variant, handle_ids] * sc
-        hmat = pool.handle_mat[variant, handle_ids]
-        rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
-        handle = obs_terms.handle_world_geometry(obj_pos[:, None], obj_mat[:, None], center, half, hmat, cfg.stand_offset)
-        target = obs_terms.handle_world_geometry(
-            target_pos[:, None], target_mat[:, None], center, half, hmat, cfg.stand_offset
+        handle = obs_terms.handle_world_geometry(
+            obj_pos[:, None], xmat[:, ix.object_body].reshape(B, 1, 3, 3),
+            self._h_center[sel], self._h_half[sel], self._h_mat[sel], self.cfg.stand_offset,
         )
-        state = obs_terms.humanoid_state(body_pos, body_mat, body_vel, body_ang, c, s_)
-        task = obs_terms.task_features(root_pos, c, s_, handle, target, rep(obj_vel), rep(obj_ang))
-        if cfg.obs_noise_std > 0:
-            task = task + self._noise_rng.normal(0.0, cfg.obs_noise_std, task.shape)
-        parts = [state, task]
-        if cfg.observe_mass:
-            parts.append(np.broadcast_to(mass[:, None, None], (B, A, 1)))
-        obs = np.concatenate(parts, axis=-1).astype(np.float32)
+        qpos, qvel = self._qpos[sel], self._qvel[sel]
+        return _Kinematics(
+            body_pos=body_pos, body_mat=body_mat, body_vel=body_vel, body_ang=sensor[:, ix.body_angvel],
+            root_pos=body_pos[:, :, 0], root_quat=self._xquat[sel][:, ix.body[:, 0]], root_vel=body_vel[:, :, 0],
+            c=c, s=s, dof_pos=qpos[:, ix.dof_qpos], dof_vel=qvel[:, ix.dof_qvel],
+            obj_pos=obj_pos, obj_quat=self._xquat[sel][:, ix.object_body],
+            obj_vel=sensor[:, ix.object_linvel], obj_ang=sensor[:, ix.object_angvel],
+            handle=handle, target=tuple(t[sel] for t in self._target_geom),
+            target_pos=self.target_pos[sel], target_quat=self.target_quat[sel],
+            scale=self.scale[sel], mass=self.mass[sel], variant=self.variant[sel], steps=self.steps[sel],
+            floor_contacts=sensor[:, ix.fall_contact],
+        )
 
-        rest = pool.rest_height[variant[:, 0]] * scale
-        is_lifted = terminations.lifted(obj_pos[:, 2], rest, cfg.lift_threshold)
-        is_placed = terminations.placed(obj_pos, target_pos, is_lifted, cfg.place_radius)
-        heading = np.stack((c, s_), axis=-1)
-        hands = body_pos[:, :, list(HAND_INDEX)].mean(axis=2)
-        r_walk = rewards.walk_reward(root_pos, root_vel, heading, handle[3], is_lifted[:, None], cfg.target_speed)
-        r_held = rewards.held_reward(hands, handle[1], is_placed[:, None])
-        r_carry = rewards.carry_reward(obj_pos, target_pos, obj_quat, target_quat)
-        r_face = rewards.face_reward(root_pos, root_vel, heading, target_pos[:, None])
-        # the target term is shared: the object's carry reward and the team's mean face reward
+    def _observe(self, k: "_Kinematics") -> np.ndarray:
+        """The (B, A, D) float32 observation of SPEC §4."""
+        B, A = k.body_pos.shape[:2]
+        state = obs_terms.humanoid_state(k.body_pos, k.body_mat, k.body_vel, k.body_ang, k.c, k.s)
+        rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
+        task = obs_terms.task_features(k.root_pos, k.c, k.s, k.handle, k.target, rep(k.obj_vel), rep(k.obj_ang))
+        if self.cfg.obs_noise_std > 0:
+            task = task + self._noise_rng.normal(0.0, self.cfg.obs_noise_std, task.shape)
+        parts = [state, task]
+        if self.cfg.observe_mass:
+            parts.append(np.broadcast_to(k.mass[:, None, None], (B, A, 1)))
+        return np.concatenate(parts, axis=-1).astype(np.float32)
+
+    def _rewards(self, k: "_Kinematics") -> tuple[np.ndarray, dict]:
+        """r_G per agent (B, A) and every term (SPEC §5); the target term is shared by the team."""
+        cfg = self.cfg
+        B, A = k.body_pos.shape[:2]
+        rest = self.pool.rest_height[k.variant] * k.scale
+        is_lifted = terminations.lifted(k.obj_pos[:, 2], rest, cfg.lift_threshold)
+        is_placed = terminations.placed(k.obj_pos, k.target_pos, is_lifted, cfg.place_radius)
+        heading = np.stack((k.c, k.s), axis=-1)
+        hands = k.body_pos[:, :, list(HAND_INDEX)].mean(axis=2)
+        r_walk = rewards.walk_reward(k.root_pos, k.root_vel, heading, k.handle[3], is_lifted[:, None], cfg.target_speed)
+        r_held = rewards.held_reward(hands, k.handle[1], is_placed[:, None])
+        r_carry = rewards.carry_reward(k.obj_pos, k.target_pos, k.obj_quat, k.target_quat)
+        r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None])
+        # shared target term: the object's carry reward and the team's mean face reward
         r_target = rewards.target_reward(r_carry, r_face.mean(axis=1))
         r_g = rewards.task_reward(r_walk, r_held, r_carry[:, None], r_face.mean(axis=1, keepdims=True))
         if cfg.shared_reward:
             r_g = np.broadcast_to(r_g.mean(axis=1, keepdims=True), (B, A))
+        both = (B, A)
         terms = {
-            "reward_walk": r_walk, "reward_held": r_held, "reward_carry": rep(r_carry),
-            "reward_face": r_face, "reward_target": rep(r_target),
+            "reward_walk": r_walk, "reward_held": r_held, "reward_carry": np.broadcast_to(r_carry[:, None], both),
+            "reward_face": r_face, "reward_target": np.broadcast_to(r_target[:, None], both),
         }
+        return r_g.astype(np.float32), terms
 
-        fall = terminations.fallen(sensor[:, ix.fall_contact], body_pos[:, :, HEAD_INDEX, 2], cfg.fall_head_height)
-        fall = fall.any(axis=1)
-        kick = terminations.kicked(obj_pos, obj_vel, cfg.kick_height, cfg.kick_speed)
-        live = steps >= cfg.termination_grace_steps
+    def _terminations(self, k: "_Kinematics") -> tuple[np.ndarray, np.ndarray]:
+        """Per-world terminated flag and reason code (SPEC §6): one agent's fall ends the world."""
+        cfg = self.cfg
+        fall = terminations.fallen(k.floor_contacts, k.body_pos[:, :, HEAD_INDEX, 2], cfg.fall_head_height).any(axis=1)
+        kick = terminations.kicked(k.obj_pos, k.obj_vel, cfg.kick_height, cfg.kick_speed)
+        live = k.steps >= cfg.termination_grace_steps
         fall &= live
         kick &= live & ~fall
-        reason = np.zeros(B, dtype=np.int8)
+        reason = np.zeros(fall.shape[0], dtype=np.int8)
         reason[fall] = REASONS.index("fall")
         reason[kick] = REASONS.index("kick")
-        distance = terminations.distance_to_target(obj_pos, target_pos)
-
-        dof_pos = qpos[:, ix.dof_qpos]
-        dof_vel = qvel[:, ix.dof_qvel]
-        amp = obs_terms.amp_features(
-            root_pos, root_quat, root_vel, body_ang[:, :, 0], dof_pos, dof_vel, body_pos[:, :, list(KEY_BODY_INDEX)],
-            heading=(c, s_),
-        ).astype(np.float32)
-        res = StepResult(
-            obs=obs, reward=r_g.astype(np.float32), terms=terms, terminated=fall | kick,
-            truncated=steps >= cfg.max_episode_steps, reason=reason,
-            success=distance < cfg.success_radius, distance=distance, amp_obs=amp,
-        )
-        self._last = res
-        return res
+        return fall | kick, reason
 
     # ------------------------------------------------------------------ snapshots
     _BATCH_STATE = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied", "xfrc_applied",
@@ -361,6 +425,7 @@ class CarryCore:
         self.batch.set_const()
         self.rng.bit_generator.state = state["rng"]
         self._noise_rng.bit_generator.state = state["noise_rng"]
+        self._cache_handles(np.arange(self.B))
         self.batch.forward()
         self._warnings = self._warning_totals()
 

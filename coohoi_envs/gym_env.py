@@ -15,12 +15,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.utils import EzPickle
 
 from .config import CarryConfig
-from .core import REASONS, CarryCore, StepResult
+from .core import REASONS, TERM_NAMES, CarryCore, StepResult
 from .humanoid import NUM_DOF
 from .render import WorldRenderer
 
 _REASON_NAMES = np.array(REASONS, dtype=object)
-TERM_KEYS = ("reward_walk", "reward_held", "reward_carry", "reward_face", "reward_target")
+TERM_KEYS = TERM_NAMES
 
 
 def _spaces(core: CarryCore) -> tuple[gym.spaces.Box, gym.spaces.Box]:
@@ -146,12 +146,13 @@ class CarryVectorEnv(VectorEnv, EzPickle):
             infos["final_info"] = self._infos(res)
             infos["_final_info"] = done
             self.core.reset(ids)
-            fresh = self.core.compute(ids)
+            fresh = self.core.compute(ids, rewards=False)
             obs = obs.copy()
             obs[ids] = fresh.obs[:, 0]
-            for k, v in self._infos(fresh).items():
-                if not k.endswith("termination_reason"):
-                    infos[k][ids] = v
+            # the new episodes' first state; reward terms stay those of the step that ended
+            infos["amp_obs"][ids] = fresh.amp_obs[:, 0]
+            infos["success"][ids] = fresh.success
+            infos["distance_to_target"][ids] = fresh.distance
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
 
     def _infos(self, res: StepResult) -> dict[str, Any]:

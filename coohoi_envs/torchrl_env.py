@@ -160,7 +160,7 @@ class CoopCarryTorchEnv(EnvBase):
             if found and not mask.all():
                 ids = np.flatnonzero(mask.numpy())
         self.core.reset(ids)
-        self._store(self.core.compute(ids), ids)
+        self._store(self.core.compute(ids, rewards=ids is None), ids)
         td = self._observation_td()
         none = np.zeros(self.num_worlds, dtype=bool)
         self._dones(td, none, none)
