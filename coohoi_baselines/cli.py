@@ -13,9 +13,11 @@ from typing import Any, Callable
 
 TRAIN_COMMANDS: dict[str, str] = {
     "amp": "coohoi_baselines.amp.cli:add_parser",
+    "mappo": "coohoi_baselines.mappo.cli:add_parser",
 }
 EVALUATORS: dict[str, str] = {
     "amp": "coohoi_baselines.amp.evaluate:evaluate_amp",
+    "mappo": "coohoi_baselines.mappo.evaluate:evaluate_mappo",
 }
 
 
@@ -25,7 +27,7 @@ def _load(spec: str) -> Callable[..., Any]:
 
 
 def add_train_parser(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("train", help="train a baseline (amp; mappo when installed)")
+    p = subparsers.add_parser("train", help="train a baseline (amp, mappo)")
     sub = p.add_subparsers(dest="algo", metavar="ALGO")
     sub.required = True
     for name, spec in TRAIN_COMMANDS.items():
@@ -42,8 +44,12 @@ def add_evaluate_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--noise-unit", type=float, default=0.01, help="metres of noise std per level (default 0.01)")
     p.add_argument("--env-set", nargs="*", default=[], metavar="FIELD=VALUE",
                    help="CarryConfig overrides for evaluation, e.g. mass=10,10 target_distance=1,20")
+    p.add_argument("--num-agents", type=int, nargs="+", default=None, metavar="N",
+                   help="cooperative runs: agent counts to evaluate the shared actor with, e.g. 2 4 "
+                        "(default: the run's own)")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--video", default=None, metavar="OUT.mp4", help="also render two episodes of world 0")
+    p.add_argument("--video", default=None, metavar="OUT.mp4",
+                   help="also render two episodes of world 0 (all its agents)")
     p.add_argument("--out", default=None, help="table path stem (default <run>/eval → eval.csv, eval.md)")
     p.set_defaults(func=_run_evaluate)
 
@@ -58,10 +64,16 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     kind = load_checkpoint(args.run).get("kind")
     if kind not in EVALUATORS:
         raise SystemExit(f"coohoi evaluate: checkpoint kind {kind!r} has no evaluator (known: {sorted(EVALUATORS)})")
+    extra = {}
+    if getattr(args, "num_agents", None):
+        if kind == "amp" and args.num_agents != [1]:
+            raise SystemExit("coohoi evaluate: --num-agents applies to cooperative (mappo) runs")
+        if kind != "amp":
+            extra["num_agents"] = args.num_agents
     rows = _load(EVALUATORS[kind])(
         args.run, episodes=args.episodes, seeds=args.seeds, obs_noise=args.obs_noise, noise_unit=args.noise_unit,
         env_overrides=parse_assignments(args.env_set), device=args.device,
-        video=Path(args.video) if args.video else None, out_stem=Path(args.out) if args.out else None,
+        video=Path(args.video) if args.video else None, out_stem=Path(args.out) if args.out else None, **extra,
     )
     print(markdown_table(rows))
     return 0

@@ -18,6 +18,7 @@ COMMANDS: dict[str, str] = {
     "motions": "coohoi_envs.motions.cli:add_motions_subparser",
     "train": "coohoi_baselines.cli:add_train_parser",
     "evaluate": "coohoi_baselines.cli:add_evaluate_parser",
+    "reproduce": "coohoi_baselines.reproduce:add_parser",
 }
 
 

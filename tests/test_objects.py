@@ -173,15 +173,12 @@ def test_bad_mesh_files_fail_fast(tmp_path):
 
 
 def test_contact_sheet_and_cli(tmp_path):
-    import argparse
-
-    from coohoi_envs.objects.render import add_objects_render_subparser, render_contact_sheet
+    from coohoi_envs.cli import build_parser
+    from coohoi_envs.objects.render import render_contact_sheet
 
     out = render_contact_sheet(tmp_path / "sheet.png", draws=1, size=(1.5, 1.5), dpi=60)
     assert out.stat().st_size > 5000
-    parser = argparse.ArgumentParser()
-    add_objects_render_subparser(parser.add_subparsers(dest="cmd"))
-    args = parser.parse_args(["render", "objects", "--out", str(tmp_path / "x.png"), "--draws", "2"])
+    args = build_parser().parse_args(["render", "objects", "--out", str(tmp_path / "x.png"), "--draws", "2"])
     assert args.draws == 2 and callable(args.func)
 
 

@@ -115,14 +115,3 @@ def add_motions_subparser(subparsers: argparse._SubParsersAction) -> argparse.Ar
     v.add_argument("--height", type=int, default=360)
     v.set_defaults(func=cmd_view)
     return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="coohoi")
-    add_motions_subparser(parser.add_subparsers(dest="cmd", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -2,7 +2,7 @@
 bounding box (grey), handle boxes (one colour per handle) and stand points (dots).
 
 Drawn with matplotlib 3-D from the trimesh visual meshes, so it needs no OpenGL context.
-CLI: ``coohoi render objects --out docs/images/objects.png`` (see ``add_objects_render_subparser``).
+CLI: ``coohoi render objects --out docs/images/objects.png`` (``add_objects_parser`` under ``coohoi render``).
 """
 
 from __future__ import annotations
@@ -109,24 +109,3 @@ def add_objects_parser(render_subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_cmd_objects)
     return p
-
-
-def add_objects_render_subparser(subparsers) -> argparse.ArgumentParser:
-    """Add ``render objects`` to a top-level CLI's subparsers; returns the ``objects`` parser.
-
-    Call ``args.func(args)`` after parsing. If the CLI already has a ``render`` command, use
-    ``add_objects_parser(<its subparsers>)`` instead.
-    """
-    render = subparsers.add_parser("render", help="render images")
-    return add_objects_parser(render.add_subparsers(dest="render_what", required=True))
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="coohoi")
-    add_objects_render_subparser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
