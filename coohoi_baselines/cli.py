@@ -8,6 +8,7 @@ trainer adds ``"mappo"`` to each without touching the AMP code.
 from __future__ import annotations
 
 import argparse
+import sys
 import importlib
 from typing import Any, Callable
 
@@ -31,7 +32,11 @@ def add_train_parser(subparsers: argparse._SubParsersAction) -> None:
     sub = p.add_subparsers(dest="algo", metavar="ALGO")
     sub.required = True
     for name, spec in TRAIN_COMMANDS.items():
-        _load(spec)(sub)
+        try:
+            _load(spec)(sub)
+        except ImportError as err:  # one trainer missing must not take the others down
+            q = sub.add_parser(name, help=f"(unavailable: {err})")
+            q.set_defaults(func=lambda args, e=err: sys.exit(f"coohoi train {args.algo}: {e}"))
 
 
 def add_evaluate_parser(subparsers: argparse._SubParsersAction) -> None:
