@@ -23,12 +23,19 @@ import numpy as np
 import coohoi_envs  # noqa: F401
 
 
-def bench(n: int, steps: int, nthread: int, seed: int = 0) -> dict[str, float]:
+STAND = np.zeros(28, np.float32)
+STAND[[9, 13]], STAND[[17, 24]] = 0.718, -0.718  # q* = 0: straight elbows and knees, the standing pose
+
+
+def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 0) -> dict[str, float]:
     venv = gym.make_vec("CooHOI-Carry-v0", num_envs=n, nthread=nthread)
     venv.reset(seed=seed)
     core = venv.unwrapped.core
     rng = np.random.default_rng(seed)
-    actions = rng.uniform(-1, 1, (steps, n, 28)).astype(np.float32)
+    if policy == "random":  # falls within ~1 s: many resets
+        actions = rng.uniform(-1, 1, (steps, n, 28)).astype(np.float32)
+    else:  # stands: episodes run on, few resets
+        actions = np.broadcast_to(STAND, (steps, n, 28)).copy()
 
     # raw physics: a fresh batch of the same model started from the env's reset state
     raw = mujoco.batch.Batch(core.model, n, nthread=core.batch.nthread, persistent=True)
@@ -74,12 +81,14 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--nthread", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--policy", choices=("random", "stand"), default="random",
+                    help="random actions (the issue's measure; frequent falls and resets) or the standing pose")
     args = ap.parse_args()
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}, "
-          f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each)")
+          f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each), {args.policy} actions")
     print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}")
     for n in args.sizes:
-        r = bench(n, args.steps, args.nthread)
+        r = bench(n, args.steps, args.nthread, args.policy)
         print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}")
 
 
