@@ -1,6 +1,5 @@
 """Importers: poselib (restricted unpickler), AMASS SMPL-H/-X, BVH (CMU skeleton)."""
 
-import pickle
 from collections import OrderedDict
 from pathlib import Path
 

@@ -44,6 +44,8 @@ INFO = ("next", GROUP, "info")
 class AmpTrainer:
     """PPO + AMP on ``CoopCarryTorchEnv`` (num_agents = 1). ``out_dir=None`` trains without files."""
 
+    KIND = "amp"  # checkpoint kind; subclasses (MAPPO) name their own
+
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
         self.cfg = cfg
@@ -240,8 +242,8 @@ class AmpTrainer:
     def state_dict(self) -> dict[str, Any]:
         """Everything to continue exactly; tensors and plain Python only (``weights_only`` loads)."""
         return {
-            "format": CHECKPOINT_FORMAT, "kind": "amp", "config": self.cfg.to_dict(),
-            "obs_dim": int(self.env.core.obs_dim), "act_dim": NUM_DOF, "num_agents": 1,
+            "format": CHECKPOINT_FORMAT, "kind": self.KIND, "config": self.cfg.to_dict(),
+            "obs_dim": int(self.env.core.obs_dim), "act_dim": NUM_DOF, "num_agents": int(self.env.core.A),
             "iteration": self.iteration_count, "frames": self.frames,
             "models": {"policy": self.policy.state_dict(), "value": self.value.state_dict(),
                        "discriminator": self.disc.state_dict()},
@@ -253,8 +255,8 @@ class AmpTrainer:
         }
 
     def load_state_dict(self, ckpt: dict[str, Any]) -> None:
-        if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("kind") != "amp":
-            raise ValueError(f"not an AMP checkpoint (format={ckpt.get('format')!r}, kind={ckpt.get('kind')!r})")
+        if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("kind") != self.KIND:
+            raise ValueError(f"not a {self.KIND} checkpoint (format={ckpt.get('format')!r}, kind={ckpt.get('kind')!r})")
         self.policy.load_state_dict(ckpt["models"]["policy"])
         self.value.load_state_dict(ckpt["models"]["value"])
         self.disc.load_state_dict(ckpt["models"]["discriminator"])

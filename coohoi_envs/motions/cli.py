@@ -65,7 +65,7 @@ def _load(path: str) -> MotionClip:
     p = Path(path)
     if p.suffix == ".npz":
         return MotionClip.load(p)
-    from .importers import import_amass, import_bvh, import_poselib
+    from .importers import import_bvh, import_poselib
 
     if p.suffix == ".npy":
         return import_poselib(p)

@@ -1,0 +1,243 @@
+"""The MAPPO trainer (CooHOI stage 2): collect → style reward → per-agent GAE → PPO + discriminator.
+
+Read ``iteration()`` top to bottom (the structure of ``amp.trainer`` and of TorchRL's
+``mappo_ippo.py``). Differences from the AMP trainer:
+
+- N agents per world share one actor (``PolicyNet``, the AMP architecture: an AMP checkpoint's
+  ``models.policy`` loads into it unchanged, observation normaliser included);
+- the critic is centralised (``CentralValue`` on the global ``"state"``), new, and warmed up:
+  for ``critic_warmup_iters`` iterations only the critic (and its normalisers) learns, the actor
+  and its observation normaliser stay exactly as loaded;
+- GAE runs per agent on ``("humanoid", "reward")`` (B, T, N, 1) with per-agent values;
+- the discriminator starts from the AMP checkpoint and scores every agent's AMP features; it
+  trains on motion-library samples vs all agents' transitions;
+- ablation switches (``ablations.py``) mask observations, drop backward clips and make the face
+  reward forward-only.
+
+The discriminator step, the progress-bar loop and checkpoint writing are inherited from
+``AmpTrainer`` (same names, same semantics); the checkpoint ``kind`` is ``"mappo"``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import warnings
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import LazyTensorStorage, ReplayBuffer
+from torchrl.objectives.value import GAE
+
+from coohoi_envs.coop_common import TERM_KEYS
+from coohoi_envs.humanoid import NUM_DOF
+from coohoi_envs.observations import AMP_FEATURE_DIM
+from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+
+from ..amp.discriminator import style_reward
+from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
+from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
+from ..common.collect import AMP_STACK_KEY, GROUP, RolloutCollector, check_finite
+from ..common.logger import RunLogger
+from ..common.networks import Discriminator
+from ..common.normalization import RunningValueNorm
+from ..common.ppo import ValueNormClipPPOLoss, group_keys
+from .ablations import forward_only_face_correction, motion_library, observation_mask
+from .config import MappoConfig, adopt_checkpoint_config
+from .networks import CentralValue, build_policy, make_central_critic, make_shared_actor
+
+OBS = (GROUP, "observation")
+
+
+def make_coop_env(cfg: MappoConfig, num_worlds: Optional[int] = None, seed: Optional[int] = None,
+                  **overrides: Any) -> CoopCarryTorchEnv:
+    """The cooperative env of ``cfg`` (``COOP_DEFAULTS`` under ``cfg.env_kwargs`` for N > 1)."""
+    kwargs = dict(cfg.env_kwargs)
+    kwargs.update(overrides)
+    num_agents = int(kwargs.pop("num_agents", cfg.num_agents))
+    obj = kwargs.pop("object", cfg.object)
+    return CoopCarryTorchEnv(num_worlds=num_worlds or cfg.num_envs, num_agents=num_agents, device=cfg.device,
+                             seed=seed, object=obj, **kwargs)
+
+
+class MappoTrainer(AmpTrainer):
+    """MAPPO + AMP style reward on ``CoopCarryTorchEnv`` (N agents). ``out_dir=None`` trains without files."""
+
+    KIND = "mappo"
+
+    def __init__(self, cfg: MappoConfig, out_dir: Optional[Path] = None, resume: bool = False,
+                 tensorboard: bool = True) -> None:
+        self.out_dir = None if out_dir is None else Path(out_dir)
+        ckpt_path = self.checkpoint_path
+        resuming = resume and ckpt_path is not None and ckpt_path.exists()
+        if ckpt_path is not None and ckpt_path.exists() and not resume:
+            raise FileExistsError(f"{ckpt_path} exists: pass resume=True (--resume) to continue, or pick a new --out")
+        init_ckpt = None
+        if not cfg.from_scratch and not resuming:  # the single-agent skill: its shapes win over the preset's
+            init_ckpt = load_checkpoint(cfg.init, map_location=cfg.device)
+            if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
+                raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
+            cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
+        self.cfg = cfg
+        self.device = torch.device(cfg.device)
+        if cfg.torch_threads > 0:
+            torch.set_num_threads(cfg.torch_threads)
+        torch.manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
+        self.env = make_coop_env(cfg, seed=cfg.seed)
+        self.n_agents = self.env.n_agents
+        self.motion = motion_library(cfg.motion_set, cfg.no_reverse_walk)
+        obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
+        self.body_vel = self.env.obs_layout["body_vel"]
+
+        # networks: the shared actor (own obs normaliser), the centralised critic, the discriminator
+        self.obs_mask = observation_mask(self.env.obs_layout, obs_dim, cfg.no_stand_point, cfg.no_dynamics_obs)
+        mask = None if self.obs_mask is None else self.obs_mask.to(self.device)
+        self.policy = build_policy(obs_dim, NUM_DOF, cfg.net, self.device)
+        value_norm = RunningValueNorm(shape=1) if cfg.normalize_value else None
+        self.value = CentralValue(obs_dim, self.n_agents, cfg.net, cfg.critic_input, value_norm, mask).to(self.device)
+        self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
+        if init_ckpt is not None:
+            self.policy.load_state_dict(init_ckpt["models"]["policy"])
+            self.disc.load_state_dict(init_ckpt["models"]["discriminator"])
+        self.actor = make_shared_actor(self.policy, cfg.net.distribution, mask)
+        self.critic = make_central_critic(self.value)
+
+        keys = group_keys(GROUP)
+        self.gae = GAE(gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=self.critic, average_gae=False)
+        self.gae.set_keys(**{k: keys[k] for k in ("advantage", "value_target", "value", "reward", "done",
+                                                   "terminated")})
+        self.loss = ValueNormClipPPOLoss(
+            self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_bonus=cfg.entropy_coeff > 0,
+            entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None, critic_coeff=cfg.critic_coeff,
+            loss_critic_type=cfg.loss_critic_type, normalize_advantage=cfg.normalize_advantage,
+            value_norm=self.value.value_norm if cfg.normalize_value else None, functional=False,
+        )
+        self.loss.set_keys(**keys)
+        params = [p for p in list(self.policy.parameters()) + list(self.value.parameters()) if p.requires_grad]
+        self.optim = torch.optim.Adam(params, lr=cfg.lr)
+        self.disc_optim = torch.optim.Adam(self.disc.parameters(), lr=cfg.disc_lr or cfg.lr)
+        self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
+
+        self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
+        self.iteration_count, self.frames = 0, 0
+        self.logger: Optional[RunLogger] = None
+        if resuming:
+            self.load_state_dict(load_checkpoint(ckpt_path, map_location=self.device))
+        if self.out_dir is not None:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
+            self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
+
+    @property
+    def checkpoint_path(self) -> Optional[Path]:
+        return None if self.out_dir is None else self.out_dir / CHECKPOINT_NAME
+
+    @property
+    def actor_trains(self) -> bool:
+        """False during the critic warm-up (the first ``critic_warmup_iters`` iterations)."""
+        return self.iteration_count >= self.cfg.critic_warmup_iters
+
+    def _masked(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs if self.obs_mask is None else obs * self.obs_mask.to(obs.device, obs.dtype)
+
+    # ------------------------------------------------------------------ one update
+    def iteration(self) -> dict[str, float]:
+        """Collect one rollout; update critic (always), actor (after warm-up), discriminator, normalisers."""
+        cfg = self.cfg
+        train_actor = self.actor_trains
+        t0 = time.perf_counter()
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # torch threads would fight the physics threads (docs/benchmarks.md)
+        try:
+            with self._autocast():
+                td = self.collector.collect(cfg.horizon)
+        finally:
+            torch.set_num_threads(threads)
+        t_collect = time.perf_counter() - t0
+        self._check_batch(td)
+
+        # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
+        amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
+        with torch.no_grad(), self._autocast():
+            r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
+        r_task = td.get(("next", GROUP, "reward"))
+        if cfg.no_reverse_walk:
+            r_task = r_task + forward_only_face_correction(td.get(("next",) + OBS), td.get(INFO + ("reward_face",)),
+                                                           self.body_vel)
+        td.set(("next", GROUP, "task_reward"), r_task)
+        td.set(("next", GROUP, "style_reward"), r_style)
+        td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
+
+        # per-agent GAE with the centralised critic
+        with torch.no_grad(), self._autocast():
+            self.gae(td)
+        check_finite("value targets", td.get((GROUP, "value_target")))
+        if cfg.normalize_value:
+            self.value.value_norm.update(td.get((GROUP, "value_target")))
+
+        flat = td.reshape(-1)  # (B*T) world-steps, each with N agents
+        amp_policy = amp.reshape(-1, amp.shape[-1])  # all agents' transitions
+        n = flat.shape[0]
+        n_mb = max(1, math.ceil(n / cfg.ppo_minibatch))
+        stats: dict[str, list[float]] = {}
+        expert_seen = []
+        for _ in range(cfg.num_epochs):
+            perm = torch.randperm(n, device=self.device)
+            for idx in perm.chunk(n_mb):
+                self._mappo_step(flat[idx], stats, train_actor)
+                expert_seen.append(self._disc_step(amp_policy, stats))
+        self.replay.extend(amp_policy.detach())
+
+        # normalisers: fixed during the iteration, folded in after it (the actor's only once it trains)
+        if train_actor:
+            self.policy.obs_norm.update(self._masked(td.get(OBS)))
+        self.value.update_input_norm(td.get(OBS), td.get("state"))
+        self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
+
+        self.iteration_count += 1
+        self.frames += cfg.frames_per_iteration
+        dt = time.perf_counter() - t0
+        m = self._metrics(td, stats, dt, t_collect)
+        m["train/actor_trains"] = float(train_actor)
+        return m
+
+    def _mappo_step(self, mb: TensorDictBase, stats: dict[str, list[float]], train_actor: bool) -> None:
+        with self._autocast(), warnings.catch_warnings():
+            # advantages are normalised jointly over the minibatch and all agents (shared actor): intended
+            warnings.filterwarnings("ignore", message="You requested advantage normalization")
+            out = self.loss(mb)
+        loss = out["loss_critic"]
+        if train_actor:
+            loss = loss + out["loss_objective"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
+        check_finite("PPO loss", loss.detach())
+        self.optim.zero_grad(set_to_none=True)
+        loss.backward()
+        params = [p for g in self.optim.param_groups for p in g["params"]]
+        gnorm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
+        check_finite("PPO gradient norm", gnorm)
+        self.optim.step()  # during warm-up the actor's grads are None: Adam leaves it untouched
+        for k in ("loss_objective", "loss_critic", "kl_approx", "clip_fraction", "explained_variance", "entropy"):
+            if k in out:
+                stats.setdefault("ppo/" + k, []).append(float(out[k].detach().float().mean()))
+        stats.setdefault("ppo/grad_norm", []).append(float(gnorm))
+
+    def _metrics(self, td: TensorDictBase, stats: dict[str, list[float]], dt: float, t_collect: float) -> dict:
+        """Shared metrics (AMP's names: means over agents) plus ``agent{i}/...`` per agent."""
+        m = super()._metrics(td, stats, dt, t_collect)
+        info = td.get(INFO)
+        for i in range(self.n_agents):
+            for k in TERM_KEYS + ("reward_task",):
+                m[f"agent{i}/reward/" + k.removeprefix("reward_")] = float(info.get(k)[..., i].mean())
+            m[f"agent{i}/reward/style"] = float(td.get(("next", GROUP, "style_reward"))[..., i, :].mean())
+            m[f"agent{i}/reward/total"] = float(td.get(("next", GROUP, "reward"))[..., i, :].mean())
+        m["reward/task_used"] = float(td.get(("next", GROUP, "task_reward")).mean())  # after ablation corrections
+        m["time/frames_agent_steps"] = float(self.cfg.frames_per_iteration * self.n_agents)
+        return m
+
+
+__all__ = ["MappoTrainer", "make_coop_env"]
