@@ -55,6 +55,9 @@ class AmpConfig:
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     bf16: bool = False  # bfloat16 autocast for every network forward (CPU/CUDA)
+    # torch intra-op threads for learning (0 = torch's default). 1 by default: on the shared 2-core
+    # machine a discriminator step took 0.95 s with 2 threads and 0.08 s with 1 (docs/benchmarks.md)
+    torch_threads: int = 1
 
     def __post_init__(self) -> None:
         if isinstance(self.net, dict):
@@ -70,6 +73,8 @@ class AmpConfig:
         for name in ("lr", "gamma", "lmbda", "clip_epsilon"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)!r}")
+        if not isinstance(self.torch_threads, int) or self.torch_threads < 0:
+            raise ValueError(f"torch_threads must be an int >= 0, got {self.torch_threads!r}")
         if self.loss_critic_type not in ("l1", "l2", "smooth_l1"):
             raise ValueError(f"loss_critic_type={self.loss_critic_type!r}")
         self.env_kwargs = dict(self.env_kwargs)

@@ -51,6 +51,8 @@ class AmpTrainer:
         self.cfg = cfg
         self.out_dir = None if out_dir is None else Path(out_dir)
         self.device = torch.device(cfg.device)
+        if cfg.torch_threads > 0:
+            torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
         self.env = make_env(cfg.env_id, cfg.num_envs, 1, self.device, cfg.seed, **cfg.env_kwargs)

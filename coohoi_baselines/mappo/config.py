@@ -37,9 +37,6 @@ class MappoConfig(AmpConfig):
     no_stand_point: bool = False  # zero the stand-point observation (actor and critic)
     no_dynamics_obs: bool = False  # zero the object velocity / angular velocity observation
     no_reverse_walk: bool = False  # no backward clips for the discriminator, forward-only face reward
-    # torch intra-op threads for learning (0 = torch's default). 1 by default: on the shared 2-core
-    # machine a discriminator step took 0.95 s with 2 threads and 0.08 s with 1 (docs/benchmarks.md)
-    torch_threads: int = 1
 
     def __post_init__(self) -> None:
         super().__post_init__()
