@@ -63,6 +63,12 @@ class CarryConfig:
     kick_speed: float = 1.0
     termination_grace_steps: int = 2
     observe_mass: bool = False
+    # the paper's ablations (§4.3): no stand point (the walk reward leads to the nearest face and the
+    # stand-point observation is 0), no dynamics observation (handle features describe the whole
+    # object's box, not the agent's handle box), no reverse walk (the face reward is forward-only)
+    use_stand_point: bool = True
+    whole_object_obs: bool = False
+    face_backward: bool = True
     obs_noise_std: float = 0.0  # Gaussian noise on the task features g
     shared_reward: bool = False  # cooperative: average r_G over agents
     render_mode: Optional[str] = None

@@ -56,6 +56,8 @@ class _Kinematics:
     obj_vel: np.ndarray
     obj_ang: np.ndarray
     handle: tuple  # world geometry of each agent's handle now
+    seen: tuple  # ... as the observation describes it (the whole object under whole_object_obs)
+    obj_mat: np.ndarray
     target: tuple  # ... and at the target pose
     target_pos: np.ndarray
     target_quat: np.ndarray
@@ -148,6 +150,7 @@ class CarryCore:
         self.scale = np.ones(B)
         self.variant = np.zeros(B, dtype=np.int64)
         self._h_center, self._h_half, self._h_mat = np.zeros((B, A, 3)), np.ones((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1))
+        self._o_center, self._o_half = np.zeros((B, A, 3)), np.ones((B, A, 3))  # the observed handle boxes
         # the target handle's world geometry is fixed for an episode: vertices, held point, frame, stand point
         self._target_geom = (np.zeros((B, A, 8, 3)), np.zeros((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1)), np.zeros((B, A, 3)))
         self.mass = np.full(B, self.asset.mass)
@@ -233,6 +236,12 @@ class CarryCore:
         pool, v, h, sc = self.pool, self.variant[ids][:, None], self.handle[ids], self.scale[ids][:, None, None]
         center, half, hmat = pool.handle_center[v, h] * sc, pool.handle_half[v, h] * sc, pool.handle_mat[v, h]
         self._h_center[ids], self._h_half[ids], self._h_mat[ids] = center, half, hmat
+        if self.cfg.whole_object_obs:  # the observed "handle box" is the object's whole bounding box
+            bbox_c = np.stack([a.bbox_center for a in pool.assets])[v] * sc
+            bbox_e = pool.half_extents[v] * sc
+            center, half = np.broadcast_to(bbox_c, center.shape), np.abs(np.swapaxes(hmat, -1, -2)) @ bbox_e[..., None]
+            half = half[..., 0]
+        self._o_center[ids], self._o_half[ids] = center, half
         target = obs_terms.handle_world_geometry(self.target_pos[ids][:, None], self.target_mat[ids][:, None],
                                                  center, half, hmat, self.cfg.stand_offset)
         for cache, value in zip(self._target_geom, target):
@@ -328,10 +337,15 @@ class CarryCore:
         body_vel = sensor[:, ix.body_linvel]
         c, s = obs_terms.heading_from_mat(body_mat[:, :, 0])
         obj_pos = xpos[:, ix.object_body]
+        obj_mat = xmat[:, ix.object_body].reshape(B, 1, 3, 3)
         handle = obs_terms.handle_world_geometry(
-            obj_pos[:, None], xmat[:, ix.object_body].reshape(B, 1, 3, 3),
-            self._h_center[sel], self._h_half[sel], self._h_mat[sel], self.cfg.stand_offset,
+            obj_pos[:, None], obj_mat, self._h_center[sel], self._h_half[sel], self._h_mat[sel], self.cfg.stand_offset,
         )
+        seen = handle
+        if self.cfg.whole_object_obs:
+            seen = obs_terms.handle_world_geometry(
+                obj_pos[:, None], obj_mat, self._o_center[sel], self._o_half[sel], self._h_mat[sel], self.cfg.stand_offset,
+            )[:3] + (handle[3],)  # the stand point stays the handle's
         qpos, qvel = self._qpos[sel], self._qvel[sel]
         return _Kinematics(
             body_pos=body_pos, body_mat=body_mat, body_vel=body_vel, body_ang=sensor[:, ix.body_angvel],
@@ -339,7 +353,8 @@ class CarryCore:
             c=c, s=s, dof_pos=qpos[:, ix.dof_qpos], dof_vel=qvel[:, ix.dof_qvel],
             obj_pos=obj_pos, obj_quat=self._xquat[sel][:, ix.object_body],
             obj_vel=sensor[:, ix.object_linvel], obj_ang=sensor[:, ix.object_angvel],
-            handle=handle, target=tuple(t[sel] for t in self._target_geom),
+            handle=handle, seen=seen, target=tuple(t[sel] for t in self._target_geom),
+            obj_mat=obj_mat[:, 0],
             target_pos=self.target_pos[sel], target_quat=self.target_quat[sel],
             scale=self.scale[sel], mass=self.mass[sel], variant=self.variant[sel], steps=self.steps[sel],
             floor_contacts=sensor[:, ix.fall_contact],
@@ -350,7 +365,9 @@ class CarryCore:
         B, A = k.body_pos.shape[:2]
         state = obs_terms.humanoid_state(k.body_pos, k.body_mat, k.body_vel, k.body_ang, k.c, k.s)
         rep = lambda x: np.broadcast_to(x[:, None], (B, A) + x.shape[1:])  # noqa: E731
-        task = obs_terms.task_features(k.root_pos, k.c, k.s, k.handle, k.target, rep(k.obj_vel), rep(k.obj_ang))
+        task = obs_terms.task_features(k.root_pos, k.c, k.s, k.seen, k.target, rep(k.obj_vel), rep(k.obj_ang))
+        if not self.cfg.use_stand_point:
+            task[..., -3:] = 0.0  # the stand point slice
         if self.cfg.obs_noise_std > 0:
             task = task + self._noise_rng.normal(0.0, self.cfg.obs_noise_std, task.shape)
         parts = [state, task]
@@ -367,10 +384,11 @@ class CarryCore:
         is_placed = terminations.placed(k.obj_pos, k.target_pos, is_lifted, cfg.place_radius)
         heading = np.stack((k.c, k.s), axis=-1)
         hands = k.body_pos[:, :, list(HAND_INDEX)].mean(axis=2)
-        r_walk = rewards.walk_reward(k.root_pos, k.root_vel, heading, k.handle[3], is_lifted[:, None], cfg.target_speed)
+        walk_to = k.handle[3] if cfg.use_stand_point else self._nearest_face_point(k)
+        r_walk = rewards.walk_reward(k.root_pos, k.root_vel, heading, walk_to, is_lifted[:, None], cfg.target_speed)
         r_held = rewards.held_reward(hands, k.handle[1], is_placed[:, None])
         r_carry = rewards.carry_reward(k.obj_pos, k.target_pos, k.obj_quat, k.target_quat)
-        r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None])
+        r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None], cfg.face_backward)
         # shared target term: the object's carry reward and the team's mean face reward
         r_target = rewards.target_reward(r_carry, r_face.mean(axis=1))
         r_g = rewards.task_reward(r_walk, r_held, r_carry[:, None], r_face.mean(axis=1, keepdims=True))
@@ -382,6 +400,15 @@ class CarryCore:
             "reward_face": r_face, "reward_target": np.broadcast_to(r_target[:, None], both),
         }
         return r_g.astype(np.float32), terms
+
+    def _nearest_face_point(self, k: "_Kinematics") -> np.ndarray:
+        """(B, A, 3) the point of the object's footprint nearest each root, on the floor (no stand point)."""
+        e = (self.pool.half_extents[k.variant] * k.scale[:, None])[:, None]  # (B, 1, 3)
+        c = (np.stack([a.bbox_center for a in self.pool.assets])[k.variant] * k.scale[:, None])[:, None]
+        local = np.einsum("bji,baj->bai", k.obj_mat, k.root_pos - k.obj_pos[:, None]) - c  # root in the object frame
+        nearest = np.clip(local, -e, e) + c
+        world = k.obj_pos[:, None] + np.einsum("bij,baj->bai", k.obj_mat, nearest)
+        return world * np.array([1.0, 1.0, 0.0])
 
     def _terminations(self, k: "_Kinematics") -> tuple[np.ndarray, np.ndarray]:
         """Per-world terminated flag and reason code (SPEC §6): one agent's fall ends the world."""

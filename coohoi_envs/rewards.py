@@ -58,11 +58,16 @@ def carry_reward(
     return np.where(np.sqrt(e2) > 0.1, far, near)
 
 
-def face_reward(root_pos: np.ndarray, root_vel: np.ndarray, heading: np.ndarray, target_pos: np.ndarray) -> np.ndarray:
-    """r_face: move along the facing direction, forwards or backwards towards the target."""
+def face_reward(
+    root_pos: np.ndarray, root_vel: np.ndarray, heading: np.ndarray, target_pos: np.ndarray, backward: bool = True
+) -> np.ndarray:
+    """r_face: move along the facing direction, forwards or (``backward``) backwards towards the target.
+
+    ``backward=False`` is the paper's "no reverse walk" ablation: only forward walking counts.
+    """
     f = heading[..., :2]
     g = (target_pos - root_pos)[..., :2]
-    sigma = np.where(np.sum(f * g, axis=-1) >= 0.0, 1.0, -1.0)
+    sigma = np.where(np.sum(f * g, axis=-1) >= 0.0, 1.0, -1.0) if backward else 1.0
     v_hat, _ = _unit_xy(root_vel, MIN_FACE_SPEED)
     return np.maximum(0.0, sigma * np.sum(f * v_hat, axis=-1))
 

@@ -99,27 +99,14 @@ def test_critic_warmup_leaves_the_actor_untouched(amp_run):
 
 
 def test_ablation_switches(amp_run):
-    from coohoi_baselines.mappo.ablations import forward_only_face_correction, motion_library
+    from coohoi_baselines.mappo.ablations import motion_library
 
     tr = MappoTrainer(preset("tiny", init=str(amp_run), no_stand_point=True, no_dynamics_obs=True,
                              no_reverse_walk=True, env_kwargs=dict(ENV)))
-    lay = tr.env.obs_layout
-    obs = torch.randn(2, 2, 298)
-    obs2 = obs.clone()
-    for f in ("stand_point", "object_vel", "object_ang_vel"):
-        obs2[..., lay[f]] += 3.0
-    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
-        assert torch.equal(tr.actor(_td(obs.clone()))["humanoid", "loc"], tr.actor(_td(obs2))["humanoid", "loc"])
+    cfg = tr.env.core.cfg  # the env carries the ablations out
+    assert (cfg.use_stand_point, cfg.whole_object_obs, cfg.face_backward) == (False, True, False)
     names = tr.motion.clip_names if not callable(tr.motion.clip_names) else tr.motion.clip_names()
     assert not any("backward" in n for n in names) and "walk_forward" in names
     assert len(names) == len(motion_library().clip_names if not callable(motion_library().clip_names)
                              else motion_library().clip_names()) - 2
-    # forward-only face reward: an agent walking backwards loses its share of the team's face term
-    bv = lay["body_vel"]
-    nxt = torch.zeros(1, 2, 298)
-    nxt[0, 0, bv.start] = 1.0   # agent 0 forwards
-    nxt[0, 1, bv.start] = -1.0  # agent 1 backwards
-    corr = forward_only_face_correction(nxt, torch.tensor([[0.8, 0.6]]), bv)
-    assert corr.shape == (1, 2, 1)
-    assert torch.allclose(corr, torch.full((1, 2, 1), -0.2 * 0.3))
     tr.iteration()  # trains with all switches on

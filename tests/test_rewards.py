@@ -92,3 +92,11 @@ def test_rewards_batch_over_leading_dims():
     assert out.shape == shape
     single = rewards.walk_reward(*(a[1, 0] for a in args), lifted=False)
     assert out[1, 0] == pytest.approx(single)
+
+
+def test_face_reward_forward_only_ablation():
+    root, target = np.zeros(3), np.array([5.0, 0.0, 0.0])
+    away, back = np.array([-1.0, 0.0]), np.array([0.5, 0.0, 0.0])  # facing away, walking backwards to it
+    assert rewards.face_reward(root, back, away, target) == 1.0
+    assert rewards.face_reward(root, back, away, target, backward=False) == 0.0
+    assert rewards.face_reward(root, back, np.array([1.0, 0.0]), target, backward=False) == 1.0

@@ -1,55 +1,26 @@
-"""The paper's ablation switches, implemented in the trainer (the environment stays fixed).
+"""The paper's ablation switches (§4.3), carried out by the environment's config.
 
-- ``no_stand_point``: the stand-point observation (``obs_layout["stand_point"]``, 3 numbers) is
-  zeroed for the actor and, inside the global state, for the critic.
-- ``no_dynamics_obs``: the object velocity and angular velocity (``object_vel``,
-  ``object_ang_vel``) are zeroed. The paper's version replaces each agent's end box by the whole
-  object's bounding box; the env has no switch for that (see docs/baselines.md), so this is the
-  closest trainer-side ablation: the agents lose the object-dynamics feedback channel.
-- ``no_reverse_walk``: the discriminator's motion data lose every backward clip (tag
-  ``reverse`` or a name containing ``backward``), and the face reward counts forward walking
-  only. r_face = max(0, σ f·v̂) (SPEC §5) is positive while walking backwards exactly when
-  f·v̂ < 0, i.e. when the root moves backwards in its heading frame; the heading-frame root
-  velocity is in the observation (``body_vel``[0:3], noise-free), so the forward-only term
-  r_face' = r_face · 1[v_x ≥ 0] is exact, and r_G changes by 0.2 · (mean r_face' − mean r_face)
-  (r_G uses the team's mean face reward).
+- ``no_stand_point``: ``use_stand_point=False`` — the walk reward leads to the nearest point of
+  the object's footprint instead of the handle's stand point, and the stand-point observation is 0.
+- ``no_dynamics_obs``: ``whole_object_obs=True`` — each agent's handle features describe the whole
+  object's bounding box instead of its own end box (the paper's "state information of the long
+  object"); rewards still use the agent's handle.
+- ``no_reverse_walk``: ``face_backward=False`` — the face reward counts forward walking only — and
+  the discriminator's motion data lose every backward clip (tag ``reverse`` or a name containing
+  ``backward``).
 """
 
 from __future__ import annotations
 
-from typing import Mapping, Optional
-
-import torch
-from torch import nn
-
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionClip, MotionLibrary
 from coohoi_envs.motions.library import load_motion_set
 
-FACE_WEIGHT_IN_TASK = 0.4 * 0.5  # r_G = ... + 0.4 (0.5 r_carry + 0.5 mean r_face)
 
-
-def observation_mask(layout: Mapping[str, slice], obs_dim: int, no_stand_point: bool = False,
-                     no_dynamics_obs: bool = False) -> Optional[torch.Tensor]:
-    """A (obs_dim,) float mask of 0/1, or None when no switch is on."""
-    fields = (["stand_point"] if no_stand_point else []) + (["object_vel", "object_ang_vel"] if no_dynamics_obs else [])
-    if not fields:
-        return None
-    mask = torch.ones(obs_dim)
-    for f in fields:
-        mask[layout[f]] = 0.0
-    return mask
-
-
-class MaskedInput(nn.Module):
-    """``module(x * mask)``; the wrapped module's state dict is untouched (the mask is not saved)."""
-
-    def __init__(self, module: nn.Module, mask: torch.Tensor) -> None:
-        super().__init__()
-        self.module = module
-        self.register_buffer("mask", mask, persistent=False)
-
-    def forward(self, x: torch.Tensor, *rest: torch.Tensor):
-        return self.module(x * self.mask.to(x.dtype), *rest)
+def env_switches(no_stand_point: bool = False, no_dynamics_obs: bool = False,
+                 no_reverse_walk: bool = False) -> dict[str, bool]:
+    """The env config fields that carry out the ablations (``CarryConfig``, SPEC-silent, docs/env.md)."""
+    return {"use_stand_point": not no_stand_point, "whole_object_obs": no_dynamics_obs,
+            "face_backward": not no_reverse_walk}
 
 
 def is_backward(clip: MotionClip) -> bool:
@@ -72,25 +43,3 @@ def motion_library(motion_set: str = "", no_reverse_walk: bool = False) -> Motio
     if not clips:
         raise ValueError(f"{path}: no clip left after removing the backward ones")
     return MotionLibrary(clips, weights)
-
-
-def forward_only_face_correction(next_obs: torch.Tensor, r_face: torch.Tensor, body_vel: slice) -> torch.Tensor:
-    """The change of r_G when r_face becomes forward-only, per agent: shape (..., N, 1).
-
-    ``next_obs`` (..., N, D) are the post-step observations (the reward's state), ``r_face``
-    (..., N) the env's face reward. The root's heading-frame x velocity is ``body_vel``'s first entry.
-    """
-    vx = next_obs[..., body_vel.start]
-    r_fwd = r_face * (vx >= 0).to(r_face.dtype)
-    delta = FACE_WEIGHT_IN_TASK * (r_fwd.mean(-1, keepdim=True) - r_face.mean(-1, keepdim=True))
-    return delta.expand_as(r_face).unsqueeze(-1)
-
-
-def backward_clip_names(motion_set: str = "") -> list[str]:
-    """Names of the clips ``no_reverse_walk`` removes (for logs and docs)."""
-    return [MotionClip.load(e.path).name for e in load_motion_set(motion_set or DEFAULT_MOTION_SET)
-            if is_backward(MotionClip.load(e.path))]
-
-
-__all__ = ["observation_mask", "MaskedInput", "motion_library", "forward_only_face_correction", "is_backward",
-           "backward_clip_names"]

@@ -34,9 +34,9 @@ class MappoConfig(AmpConfig):
     critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
     critic_input: str = "obs+state"  # V_i(o_i, s) ("obs+state", the paper's Eq. 4) or V(s) ("state")
     # ablations (paper §4.3 "Analysis of CooHOI Framework"); see docs/baselines.md for what each does here
-    no_stand_point: bool = False  # zero the stand-point observation (actor and critic)
-    no_dynamics_obs: bool = False  # zero the object velocity / angular velocity observation
-    no_reverse_walk: bool = False  # no backward clips for the discriminator, forward-only face reward
+    no_stand_point: bool = False  # env use_stand_point=False: walk to the nearest face, no stand-point obs
+    no_dynamics_obs: bool = False  # env whole_object_obs=True: agents see the whole object, not their end box
+    no_reverse_walk: bool = False  # env face_backward=False, and no backward clips for the discriminator
 
     def __post_init__(self) -> None:
         super().__post_init__()

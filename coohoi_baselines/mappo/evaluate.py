@@ -17,7 +17,6 @@ from ..amp.evaluate import DEFAULT_NOISE_UNIT
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
 from ..common.evaluation import MAX_EVAL_WORLDS, run_episodes, summarise, table_row, write_tables
 from ..common.networks import PolicyNet
-from .ablations import observation_mask
 from .config import MappoConfig
 from .trainer import make_coop_env
 from .networks import make_shared_actor
@@ -32,14 +31,13 @@ def method_name(cfg: MappoConfig) -> str:
 
 
 def load_shared_actor(ckpt: dict[str, Any], layout: Any, device: Any = "cpu"):
-    """(PolicyNet, ProbabilisticActor over the group) from a MAPPO checkpoint, eval mode, ablation mask applied."""
+    """(PolicyNet, ProbabilisticActor over the group) from a MAPPO checkpoint, eval mode."""
     cfg = MappoConfig.from_dict(ckpt["config"])
     obs_dim = int(ckpt["obs_dim"])
     policy = PolicyNet(obs_dim, int(ckpt.get("act_dim", NUM_DOF)), cfg.net)
     policy.load_state_dict(ckpt["models"]["policy"])
     policy.to(device).eval()
-    mask = observation_mask(layout, obs_dim, cfg.no_stand_point, cfg.no_dynamics_obs)
-    return policy, make_shared_actor(policy, cfg.net.distribution, None if mask is None else mask.to(device))
+    return policy, make_shared_actor(policy, cfg.net.distribution)
 
 
 def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int = 4,

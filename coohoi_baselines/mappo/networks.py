@@ -20,7 +20,6 @@ from torchrl.modules import ProbabilisticActor, ValueOperator
 from ..common.collect import GROUP
 from ..common.networks import NetConfig, PolicyNet, ValueNet, make_actor
 from ..common.normalization import RunningNorm, RunningValueNorm
-from .ablations import MaskedInput
 
 OBS_KEY = (GROUP, "observation")
 STATE_KEY = "state"
@@ -31,27 +30,20 @@ class CentralValue(nn.Module):
     """(obs (..., N, D), state (..., N·D)) → per-agent values (..., N, 1) in reward units."""
 
     def __init__(self, obs_dim: int, num_agents: int, cfg: NetConfig, critic_input: str = "obs+state",
-                 value_norm: Optional[RunningValueNorm] = None, mask: Optional[torch.Tensor] = None) -> None:
+                 value_norm: Optional[RunningValueNorm] = None) -> None:
         super().__init__()
         self.obs_dim, self.num_agents, self.critic_input = int(obs_dim), int(num_agents), critic_input
         in_dim = (obs_dim if critic_input == "obs+state" else 0) + num_agents * obs_dim
         self.in_dim = in_dim
         self.value = ValueNet(in_dim, cfg, RunningNorm(in_dim, clip=cfg.obs_clip), value_norm)
-        # the state is N observations side by side: the same mask on each block
-        if mask is not None:
-            mask = mask.repeat(num_agents + (1 if critic_input == "obs+state" else 0))
-        self.register_buffer("mask", mask, persistent=False)
 
     def critic_input_tensor(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
-        """The critic's input rows (..., N, in_dim), before masking and normalisation."""
+        """The critic's input rows (..., N, in_dim), before normalisation."""
         s = state.unsqueeze(-2).expand(*state.shape[:-1], self.num_agents, state.shape[-1])
         return torch.cat((obs, s), dim=-1) if self.critic_input == "obs+state" else s
 
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
-        x = self.critic_input_tensor(obs, state)
-        if self.mask is not None:
-            x = x * self.mask.to(x.dtype)
-        return self.value(x)
+        return self.value(self.critic_input_tensor(obs, state))
 
     @property
     def in_norm(self) -> RunningNorm:
@@ -63,14 +55,12 @@ class CentralValue(nn.Module):
 
     @torch.no_grad()
     def update_input_norm(self, obs: torch.Tensor, state: torch.Tensor) -> None:
-        x = self.critic_input_tensor(obs, state)
-        self.in_norm.update(x if self.mask is None else x * self.mask.to(x.dtype))
+        self.in_norm.update(self.critic_input_tensor(obs, state))
 
 
-def make_shared_actor(policy: PolicyNet, distribution: str = "normal",
-                      mask: Optional[torch.Tensor] = None) -> ProbabilisticActor:
+def make_shared_actor(policy: PolicyNet, distribution: str = "normal") -> ProbabilisticActor:
     """The TorchRL actor over the group: ``policy`` maps the last dim, so every agent uses the same weights."""
-    return make_actor(policy if mask is None else MaskedInput(policy, mask), obs_key=OBS_KEY,
+    return make_actor(policy, obs_key=OBS_KEY,
                       action_key=(GROUP, "action"), distribution=distribution)
 
 

@@ -46,7 +46,7 @@ from ..common.logger import RunLogger
 from ..common.networks import Discriminator
 from ..common.normalization import RunningValueNorm
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
-from .ablations import forward_only_face_correction, motion_library, observation_mask
+from .ablations import env_switches, motion_library
 from .config import MappoConfig, adopt_checkpoint_config
 from .networks import CentralValue, build_policy, make_central_critic, make_shared_actor
 
@@ -57,6 +57,7 @@ def make_coop_env(cfg: MappoConfig, num_worlds: Optional[int] = None, seed: Opti
                   **overrides: Any) -> CoopCarryTorchEnv:
     """The cooperative env of ``cfg`` (``COOP_DEFAULTS`` under ``cfg.env_kwargs`` for N > 1)."""
     kwargs = dict(cfg.env_kwargs)
+    kwargs.update(env_switches(cfg.no_stand_point, cfg.no_dynamics_obs, cfg.no_reverse_walk))
     kwargs.update(overrides)
     num_agents = int(kwargs.pop("num_agents", cfg.num_agents))
     obj = kwargs.pop("object", cfg.object)
@@ -92,19 +93,16 @@ class MappoTrainer(AmpTrainer):
         self.n_agents = self.env.n_agents
         self.motion = motion_library(cfg.motion_set, cfg.no_reverse_walk)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
-        self.body_vel = self.env.obs_layout["body_vel"]
 
         # networks: the shared actor (own obs normaliser), the centralised critic, the discriminator
-        self.obs_mask = observation_mask(self.env.obs_layout, obs_dim, cfg.no_stand_point, cfg.no_dynamics_obs)
-        mask = None if self.obs_mask is None else self.obs_mask.to(self.device)
         self.policy = build_policy(obs_dim, NUM_DOF, cfg.net, self.device)
         value_norm = RunningValueNorm(shape=1) if cfg.normalize_value else None
-        self.value = CentralValue(obs_dim, self.n_agents, cfg.net, cfg.critic_input, value_norm, mask).to(self.device)
+        self.value = CentralValue(obs_dim, self.n_agents, cfg.net, cfg.critic_input, value_norm).to(self.device)
         self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
         if init_ckpt is not None:
             self.policy.load_state_dict(init_ckpt["models"]["policy"])
             self.disc.load_state_dict(init_ckpt["models"]["discriminator"])
-        self.actor = make_shared_actor(self.policy, cfg.net.distribution, mask)
+        self.actor = make_shared_actor(self.policy, cfg.net.distribution)
         self.critic = make_central_critic(self.value)
 
         keys = group_keys(GROUP)
@@ -142,9 +140,6 @@ class MappoTrainer(AmpTrainer):
         """False during the critic warm-up (the first ``critic_warmup_iters`` iterations)."""
         return self.iteration_count >= self.cfg.critic_warmup_iters
 
-    def _masked(self, obs: torch.Tensor) -> torch.Tensor:
-        return obs if self.obs_mask is None else obs * self.obs_mask.to(obs.device, obs.dtype)
-
     # ------------------------------------------------------------------ one update
     def iteration(self) -> dict[str, float]:
         """Collect one rollout; update critic (always), actor (after warm-up), discriminator, normalisers."""
@@ -166,9 +161,6 @@ class MappoTrainer(AmpTrainer):
         with torch.no_grad(), self._autocast():
             r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
         r_task = td.get(("next", GROUP, "reward"))
-        if cfg.no_reverse_walk:
-            r_task = r_task + forward_only_face_correction(td.get(("next",) + OBS), td.get(INFO + ("reward_face",)),
-                                                           self.body_vel)
         td.set(("next", GROUP, "task_reward"), r_task)
         td.set(("next", GROUP, "style_reward"), r_style)
         td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
@@ -195,7 +187,7 @@ class MappoTrainer(AmpTrainer):
 
         # normalisers: fixed during the iteration, folded in after it (the actor's only once it trains)
         if train_actor:
-            self.policy.obs_norm.update(self._masked(td.get(OBS)))
+            self.policy.obs_norm.update(td.get(OBS))
         self.value.update_input_norm(td.get(OBS), td.get("state"))
         self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
 
@@ -235,7 +227,7 @@ class MappoTrainer(AmpTrainer):
                 m[f"agent{i}/reward/" + k.removeprefix("reward_")] = float(info.get(k)[..., i].mean())
             m[f"agent{i}/reward/style"] = float(td.get(("next", GROUP, "style_reward"))[..., i, :].mean())
             m[f"agent{i}/reward/total"] = float(td.get(("next", GROUP, "reward"))[..., i, :].mean())
-        m["reward/task_used"] = float(td.get(("next", GROUP, "task_reward")).mean())  # after ablation corrections
+        m["reward/task_used"] = float(td.get(("next", GROUP, "task_reward")).mean())
         m["time/frames_agent_steps"] = float(self.cfg.frames_per_iteration * self.n_agents)
         return m
 
