@@ -28,7 +28,7 @@ def _loader(spec: str) -> Callable[[argparse._SubParsersAction], None]:
 
 
 def build_parser(commands: Optional[dict[str, str]] = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="coohoi", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="coohoi", description="coohoi: cooperative humanoid–object interaction on MuJoCo")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, spec in (commands or COMMANDS).items():
