@@ -53,26 +53,33 @@ def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 
         raw.step(nstep=core.frame_skip, stage=mujoco.mjtStage.mjSTAGE_VEL)
     raw_s = time.perf_counter() - t0
 
-    inner = [0.0]
-    step = core.batch.step
+    spent = {"physics": 0.0, "compute": 0.0, "reset": 0.0}
 
-    def timed(*a, **kw):
-        t = time.perf_counter()
-        step(*a, **kw)
-        inner[0] += time.perf_counter() - t
+    def timed(fn, key):
+        def call(*a, **kw):
+            t = time.perf_counter()
+            out = fn(*a, **kw)
+            spent[key] += time.perf_counter() - t
+            return out
+        return call
 
-    core.batch.step = timed
+    core.batch.step = timed(core.batch.step, "physics")
+    core.compute = timed(core.compute, "compute")
+    core.reset = timed(core.reset, "reset")
     t0 = time.perf_counter()
     for k in range(steps):
         venv.step(actions[k])
     env_s = time.perf_counter() - t0
     venv.close()
+    ms = {k: 1e3 * v / steps for k, v in spent.items()}
     return {
         "N": n,
         "env_sps": n * steps / env_s,
         "raw_sps": n * steps / raw_s,
         "ratio_raw": env_s / raw_s,
-        "ratio_inrun": env_s / inner[0],
+        "ratio_inrun": env_s / spent["physics"],
+        "ms": ms,
+        "ms_total": 1e3 * env_s / steps,
     }
 
 
@@ -86,10 +93,14 @@ def main() -> None:
     args = ap.parse_args()
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}, "
           f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each), {args.policy} actions")
-    print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}")
+    print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}"
+          f"   ms per step: total = physics + compute + reset + other")
     for n in args.sizes:
         r = bench(n, args.steps, args.nthread, args.policy)
-        print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}")
+        m = r["ms"]
+        other = r["ms_total"] - sum(m.values())
+        print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}"
+              f"   {r['ms_total']:.2f} = {m['physics']:.2f} + {m['compute']:.2f} + {m['reset']:.2f} + {other:.2f}")
 
 
 if __name__ == "__main__":
