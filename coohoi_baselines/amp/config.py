@@ -107,11 +107,15 @@ def _tiny() -> AmpConfig:
 PRESETS = {"paper": AmpConfig, "cpu": _cpu, "tiny": _tiny}
 
 
-def preset(name: str, **overrides: Any) -> AmpConfig:
-    """A preset's config with field overrides (``net`` may be a dict of ``NetConfig`` fields to change)."""
-    if name not in PRESETS:
-        raise ValueError(f"preset={name!r}; choose one of {sorted(PRESETS)}")
-    cfg = PRESETS[name]()
+def preset(name: str, presets: Optional[dict] = None, **overrides: Any) -> AmpConfig:
+    """A preset's config with field overrides (``net`` may be a dict of ``NetConfig`` fields to change).
+
+    ``presets``: the name → factory table (default: the AMP presets; MAPPO passes its own).
+    """
+    presets = PRESETS if presets is None else presets
+    if name not in presets:
+        raise ValueError(f"preset={name!r}; choose one of {sorted(presets)}")
+    cfg = presets[name]()
     net = overrides.pop("net", None)
     if net:
         cfg = replace(cfg, net=replace(cfg.net, **net))

@@ -68,6 +68,23 @@ class AmpTrainer:
         self.actor = make_actor(self.policy, distribution=cfg.net.distribution)
         self.critic = make_critic(self.value)
 
+        self._build_learning()
+        self.iteration_count, self.frames = 0, 0
+        self.logger: Optional[RunLogger] = None
+        ckpt = self.checkpoint_path
+        if resume and ckpt is not None and ckpt.exists():
+            self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
+        elif ckpt is not None and ckpt.exists():
+            raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
+        if self.out_dir is not None:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
+            self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
+
+    def _build_learning(self) -> None:
+        """GAE, the PPO loss, optimisers, the policy AMP replay and the collector, over the networks
+        ``__init__`` made (shared with the MAPPO trainer, whose actor and critic differ)."""
+        cfg = self.cfg
         keys = group_keys(GROUP)
         self.gae = GAE(gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=self.critic, average_gae=False)
         self.gae.set_keys(**{k: keys[k] for k in ("advantage", "value_target", "value", "reward", "done",
@@ -85,17 +102,6 @@ class AmpTrainer:
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
         self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
-        self.iteration_count, self.frames = 0, 0
-        self.logger: Optional[RunLogger] = None
-        ckpt = self.checkpoint_path
-        if resume and ckpt is not None and ckpt.exists():
-            self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
-        elif ckpt is not None and ckpt.exists():
-            raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
-        if self.out_dir is not None:
-            self.out_dir.mkdir(parents=True, exist_ok=True)
-            (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
-            self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
 
     @property
     def checkpoint_path(self) -> Optional[Path]:

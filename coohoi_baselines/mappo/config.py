@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from ..amp.config import AmpConfig, parse_assignments  # noqa: F401  (re-exported for the CLI)
+from ..amp.config import preset as amp_preset
 from ..common.networks import NetConfig
 
 # network fields that must equal the initialising checkpoint's, so its actor loads unchanged
@@ -80,14 +81,8 @@ PRESETS = {"paper": _paper, "cpu": _cpu, "tiny": _tiny}
 
 
 def preset(name: str, **overrides: Any) -> MappoConfig:
-    """A preset's config with field overrides (``net`` may be a dict of ``NetConfig`` fields to change)."""
-    if name not in PRESETS:
-        raise ValueError(f"preset={name!r}; choose one of {sorted(PRESETS)}")
-    cfg = PRESETS[name]()
-    net = overrides.pop("net", None)
-    if net:
-        cfg = replace(cfg, net=replace(cfg.net, **net))
-    return replace(cfg, **overrides)
+    """A MAPPO preset's config with field overrides (as ``amp.config.preset``)."""
+    return amp_preset(name, PRESETS, **overrides)
 
 
 def adopt_checkpoint_config(cfg: MappoConfig, src: dict[str, Any]) -> MappoConfig:

@@ -30,8 +30,6 @@ from typing import Any, Optional
 import numpy as np
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import LazyTensorStorage, ReplayBuffer
-from torchrl.objectives.value import GAE
 
 from coohoi_envs.coop_common import TERM_KEYS
 from coohoi_envs.humanoid import NUM_DOF
@@ -41,11 +39,10 @@ from coohoi_envs.torchrl_env import CoopCarryTorchEnv
 from ..amp.discriminator import style_reward
 from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
-from ..common.collect import AMP_STACK_KEY, GROUP, RolloutCollector, check_finite
+from ..common.collect import AMP_STACK_KEY, GROUP, check_finite
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator
 from ..common.normalization import RunningValueNorm
-from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .ablations import env_switches, motion_library
 from .config import MappoConfig, adopt_checkpoint_config
 from .networks import CentralValue, build_policy, make_central_critic, make_shared_actor
@@ -105,23 +102,7 @@ class MappoTrainer(AmpTrainer):
         self.actor = make_shared_actor(self.policy, cfg.net.distribution)
         self.critic = make_central_critic(self.value)
 
-        keys = group_keys(GROUP)
-        self.gae = GAE(gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=self.critic, average_gae=False)
-        self.gae.set_keys(**{k: keys[k] for k in ("advantage", "value_target", "value", "reward", "done",
-                                                   "terminated")})
-        self.loss = ValueNormClipPPOLoss(
-            self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_bonus=cfg.entropy_coeff > 0,
-            entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None, critic_coeff=cfg.critic_coeff,
-            loss_critic_type=cfg.loss_critic_type, normalize_advantage=cfg.normalize_advantage,
-            value_norm=self.value.value_norm if cfg.normalize_value else None, functional=False,
-        )
-        self.loss.set_keys(**keys)
-        params = [p for p in list(self.policy.parameters()) + list(self.value.parameters()) if p.requires_grad]
-        self.optim = torch.optim.Adam(params, lr=cfg.lr)
-        self.disc_optim = torch.optim.Adam(self.disc.parameters(), lr=cfg.disc_lr or cfg.lr)
-        self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
-
-        self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
+        self._build_learning()
         self.iteration_count, self.frames = 0, 0
         self.logger: Optional[RunLogger] = None
         if resuming:
