@@ -100,7 +100,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def add_motions_subparser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Add ``motions {build,view}`` to a CLI's subparsers (the lead's ``coohoi`` command)."""
+    """Add ``motions {build,view}`` to the ``coohoi`` command's subparsers."""
     from . import BUNDLED_DIR
 
     p = subparsers.add_parser("motions", help="reference motion clips")
