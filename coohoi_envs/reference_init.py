@@ -16,7 +16,7 @@ import numpy as np
 from .config import CarryConfig
 from .objects import ObjectAsset
 from .resets import EpisodeDraw
-from .rotations import quat_rotate, quat_rotate_inv, quat_to_mat
+from .rotations import quat_rotate_inv, quat_to_mat
 
 HOI_CATEGORIES = ("box",)  # objects whose shape the bundled HOI clips were made for
 
@@ -73,4 +73,4 @@ def reference_start(
     return ReferenceStart(rows=rows, qpos=qpos, qvel=qvel, object_rows=obj, object_qvel=object_qvel)
 
 
-__all__ = ["ReferenceStart", "reference_start", "quat_rotate"]
+__all__ = ["ReferenceStart", "reference_start"]

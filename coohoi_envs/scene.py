@@ -105,7 +105,8 @@ class Scene:
     qpos0: np.ndarray  # default state (standing humanoids spread out, object at origin)
 
 
-def _humanoid_spec(agent: int, num_agents: int) -> mujoco.MjSpec:
+def humanoid_spec(agent: int, num_agents: int) -> mujoco.MjSpec:
+    """The humanoid MJCF for agent ``agent`` of ``num_agents``, with its collision bits set."""
     spec = mujoco.MjSpec.from_file(str(HUMANOID_XML))
     own = 1 << (agent + 1)
     others = sum(1 << (j + 1) for j in range(num_agents) if j != agent)
@@ -148,7 +149,7 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
     root_z = standing_root_height()
     for i in range(num_agents):
         frame = spec.worldbody.add_frame(pos=[0.0, 1.0 * i, 0.0])
-        child = _humanoid_spec(i, num_agents)
+        child = humanoid_spec(i, num_agents)
         spec.attach(child, prefix=f"humanoid_{i}/", frame=frame)
 
     obj = spec.worldbody.add_body(name="object", pos=[2.0, 0.0, asset.rest_height])

@@ -11,7 +11,7 @@ import numpy as np
 from .humanoid import DOF_NAMES, standing_root_height
 from .objects import ObjectAsset
 from .rotations import quat_from_yaw, quat_rotate
-from .scene import FLOOR_BIT, PhysicsConfig, _humanoid_spec
+from .scene import FLOOR_BIT, PhysicsConfig, humanoid_spec
 
 HAND_RADIUS = 0.04
 IK_DOFS = ("abdomen_y", "right_shoulder_x", "right_shoulder_y", "right_shoulder_z", "right_elbow",
@@ -207,7 +207,7 @@ def _compose(asset, plans, physics, mass, poses) -> SqueezeWorld:
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)
     n = len(plans)
     for i, (plan, (standoff, drop)) in enumerate(zip(plans, poses)):
-        child = _humanoid_spec(i, n)
+        child = humanoid_spec(i, n)
         for g in child.geoms:
             if g.name.split("_")[-1] in ("thigh", "shin", "foot"):
                 g.contype = g.conaffinity = 0  # legs only pose: the weld carries the body
