@@ -41,12 +41,14 @@ class WorldRenderer:
         mujoco.mj_forward(self.model, self.data)
 
     def _aim(self) -> None:
+        """Look at the middle of the humanoids and the object, far enough to keep them all in view."""
         ix = self.core.idx
-        roots = self.data.xpos[ix.body[:, 0]]
-        pts = np.concatenate((roots, self.data.xpos[[ix.object_body]]), axis=0)
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        self.camera.lookat[:] = 0.5 * (lo + hi) * np.array([1, 1, 0]) + np.array([0, 0, 0.7])
-        self.camera.distance = float(np.clip(1.1 * np.linalg.norm(hi[:2] - lo[:2]) + 3.0, 3.5, 30.0))
+        pts = np.concatenate((self.data.xpos[ix.body[:, 0]], self.data.xpos[[ix.object_body]]), axis=0)
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0)) * np.array([1, 1, 0]) + np.array([0, 0, 0.7])
+        radius = float(np.max(np.linalg.norm((pts - centre)[:, :2], axis=1))) + 1.0  # + a body's reach
+        half_fov = np.radians(self.model.vis.global_.fovy) / 2
+        self.camera.lookat[:] = centre
+        self.camera.distance = float(np.clip(radius / np.tan(half_fov) + 1.0, 3.5, 80.0))
 
     def rgb(self) -> np.ndarray:
         """An (H, W, 3) uint8 frame."""

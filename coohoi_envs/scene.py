@@ -129,7 +129,7 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
     spec.visual.quality.shadowsize = 2048
-    spec.visual.map.shadowclip = 3.0  # the default 1.0 leaves shadow acne on the floor (measured)
+    spec.visual.map.shadowclip = 10.0  # smaller values leave shadow acne on the floor (1: near, 6: at 20 m)
     spec.stat.extent = 4.0
     all_bits = FLOOR_BIT | sum(1 << (j + 1) for j in range(num_agents))
 
