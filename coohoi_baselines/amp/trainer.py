@@ -110,17 +110,25 @@ class AmpTrainer:
     def _autocast(self):
         return torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.bf16)
 
-    # ------------------------------------------------------------------ one update
-    def iteration(self) -> dict[str, float]:
-        """Collect one rollout and update actor, critic, discriminator and normalisers."""
+    def _rollout(self) -> tuple[TensorDictBase, torch.Tensor, float]:
+        """Collect ``horizon`` steps, add style and total rewards and the advantages.
+
+        Returns the (B, T) transitions, their policy AMP stacks and the collection time. Torch
+        runs on one thread while collecting: its threads fight the physics' (docs/benchmarks.md).
+        """
         cfg = self.cfg
         t0 = time.perf_counter()
-        with self._autocast():
-            td = self.collector.collect(cfg.horizon)
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            with self._autocast():
+                td = self.collector.collect(cfg.horizon)
+        finally:
+            torch.set_num_threads(threads)
         t_collect = time.perf_counter() - t0
         self._check_batch(td)
 
-        # rewards: r = w_G r_G + w_S r_S, with r_S from the discriminator before its update
+        # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
         amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
         with torch.no_grad(), self._autocast():
             r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
@@ -129,11 +137,20 @@ class AmpTrainer:
         td.set(("next", GROUP, "style_reward"), r_style)
         td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
 
+        # per-agent GAE (the critic sees what its trainer gives it)
         with torch.no_grad(), self._autocast():
             self.gae(td)
         check_finite("value targets", td.get((GROUP, "value_target")))
         if cfg.normalize_value:
             self.value.value_norm.update(td.get((GROUP, "value_target")))
+        return td, amp, t_collect
+
+    # ------------------------------------------------------------------ one update
+    def iteration(self) -> dict[str, float]:
+        """Collect one rollout and update actor, critic, discriminator and normalisers."""
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        td, amp, t_collect = self._rollout()
 
         flat = td.reshape(-1)
         amp_policy = amp.reshape(-1, amp.shape[-1])

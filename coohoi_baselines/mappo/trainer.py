@@ -36,10 +36,9 @@ from coohoi_envs.humanoid import NUM_DOF
 from coohoi_envs.observations import AMP_FEATURE_DIM
 from coohoi_envs.torchrl_env import CoopCarryTorchEnv
 
-from ..amp.discriminator import style_reward
 from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
-from ..common.collect import AMP_STACK_KEY, GROUP, check_finite
+from ..common.collect import GROUP, check_finite
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator
 from ..common.normalization import RunningValueNorm
@@ -127,31 +126,7 @@ class MappoTrainer(AmpTrainer):
         cfg = self.cfg
         train_actor = self.actor_trains
         t0 = time.perf_counter()
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)  # torch threads would fight the physics threads (docs/benchmarks.md)
-        try:
-            with self._autocast():
-                td = self.collector.collect(cfg.horizon)
-        finally:
-            torch.set_num_threads(threads)
-        t_collect = time.perf_counter() - t0
-        self._check_batch(td)
-
-        # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
-        amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
-        with torch.no_grad(), self._autocast():
-            r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
-        r_task = td.get(("next", GROUP, "reward"))
-        td.set(("next", GROUP, "task_reward"), r_task)
-        td.set(("next", GROUP, "style_reward"), r_style)
-        td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
-
-        # per-agent GAE with the centralised critic
-        with torch.no_grad(), self._autocast():
-            self.gae(td)
-        check_finite("value targets", td.get((GROUP, "value_target")))
-        if cfg.normalize_value:
-            self.value.value_norm.update(td.get((GROUP, "value_target")))
+        td, amp, t_collect = self._rollout()
 
         flat = td.reshape(-1)  # (B*T) world-steps, each with N agents
         amp_policy = amp.reshape(-1, amp.shape[-1])  # all agents' transitions
