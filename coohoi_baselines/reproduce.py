@@ -168,7 +168,6 @@ def run(args: argparse.Namespace) -> int:
     from .common.evaluation import write_tables
     from .mappo.evaluate import evaluate_mappo
 
-    torch.set_num_threads(1)  # the learner is ~3-12x faster with one thread on the shared 2 cores
     rp = REPRODUCE_PRESETS[args.preset]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -55,9 +55,10 @@ class AmpConfig:
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     bf16: bool = False  # bfloat16 autocast for every network forward (CPU/CUDA)
-    # torch intra-op threads for learning (0 = torch's default). 1 by default: on the shared 2-core
-    # machine a discriminator step took 0.95 s with 2 threads and 0.08 s with 1 (docs/benchmarks.md)
-    torch_threads: int = 1
+    # torch intra-op threads for the updates (0 = torch's default, all cores). Collection always
+    # runs torch on one thread (its threads fought the physics'); for the updates the idle 2-core
+    # machine measured 2 threads 20 % faster than 1 (docs/benchmarks.md)
+    torch_threads: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.net, dict):
