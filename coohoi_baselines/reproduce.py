@@ -162,7 +162,6 @@ def plot_curves(runs: dict[str, Path], path: Path, title: str) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    import torch
 
     from .amp.evaluate import evaluate_amp
     from .common.evaluation import write_tables
