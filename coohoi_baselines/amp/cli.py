@@ -28,28 +28,38 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
     from .config import AmpConfig
     from .trainer import AmpTrainer
+
+    return run_training(args, AmpConfig, AmpTrainer, _new_config)
+
+
+def _new_config(args: argparse.Namespace):
+    overrides = parse_assignments(args.set)
+    env_kwargs = dict(overrides.pop("env_kwargs", {}))
+    env_kwargs.update(parse_assignments(args.env_set))
+    for field, value in (("env_id", args.env), ("num_envs", args.num_envs), ("total_frames", args.total_frames),
+                         ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every)):
+        if value is not None:
+            overrides[field] = value
+    overrides["env_kwargs"] = env_kwargs
+    return preset(args.preset, **overrides)
+
+
+def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) -> int:
+    """Train ``args.out``: from its checkpoint's own config under ``--resume``, else ``new_config(args)``."""
+    from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
 
     out = Path(args.out)
     ckpt_path = out / CHECKPOINT_NAME
     if args.resume and ckpt_path.exists():
-        cfg = AmpConfig.from_dict(load_checkpoint(ckpt_path)["config"])  # the run's own config
+        cfg = config_cls.from_dict(load_checkpoint(ckpt_path)["config"])  # the run's own config
         if args.total_frames is not None:
             cfg.total_frames = args.total_frames
         print(f"resuming {ckpt_path}")
     else:
-        overrides = parse_assignments(args.set)
-        env_kwargs = dict(overrides.pop("env_kwargs", {}))
-        env_kwargs.update(parse_assignments(args.env_set))
-        for field, value in (("env_id", args.env), ("num_envs", args.num_envs), ("total_frames", args.total_frames),
-                             ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every)):
-            if value is not None:
-                overrides[field] = value
-        overrides["env_kwargs"] = env_kwargs
-        cfg = preset(args.preset, **overrides)
-    trainer = AmpTrainer(cfg, out, resume=args.resume)
+        cfg = new_config(args)
+    trainer = trainer_cls(cfg, out, resume=args.resume)
     trainer.train(progress=not args.no_progress)
     if trainer.logger is not None:
         trainer.logger.close()

@@ -152,18 +152,7 @@ class AmpTrainer:
         t0 = time.perf_counter()
         td, amp, t_collect = self._rollout()
 
-        flat = td.reshape(-1)
-        amp_policy = amp.reshape(-1, amp.shape[-1])
-        n = flat.shape[0]
-        n_mb = max(1, math.ceil(n / cfg.ppo_minibatch))
-        stats: dict[str, list[float]] = {}
-        expert_seen = []
-        for _ in range(cfg.num_epochs):
-            perm = torch.randperm(n, device=self.device)
-            for idx in perm.chunk(n_mb):
-                self._ppo_step(flat[idx], stats)
-                expert_seen.append(self._disc_step(amp_policy, stats))
-        self.replay.extend(amp_policy.detach())
+        stats, amp_policy, expert_seen = self._update(td, amp, self._ppo_step)
 
         # normalisers: fixed during the iteration, folded in after it
         self.obs_norm.update(td.get((GROUP, "observation")))
@@ -173,6 +162,24 @@ class AmpTrainer:
         self.frames += cfg.frames_per_iteration
         dt = time.perf_counter() - t0
         return self._metrics(td, stats, dt, t_collect)
+
+    def _update(self, td: TensorDictBase, amp: torch.Tensor, ppo_step) -> tuple[dict, torch.Tensor, list]:
+        """``num_epochs`` × minibatches of ``ppo_step(minibatch, stats)``, a discriminator step after
+        each; the policy AMP stacks then join the replay. Returns (stats, policy AMP rows, expert
+        AMP rows the discriminator saw)."""
+        flat = td.reshape(-1)  # (B*T) steps, each with the group's agents
+        amp_policy = amp.reshape(-1, amp.shape[-1])  # every agent's transitions
+        n = flat.shape[0]
+        n_mb = max(1, math.ceil(n / self.cfg.ppo_minibatch))
+        stats: dict[str, list[float]] = {}
+        expert_seen = []
+        for _ in range(self.cfg.num_epochs):
+            perm = torch.randperm(n, device=self.device)
+            for idx in perm.chunk(n_mb):
+                ppo_step(flat[idx], stats)
+                expert_seen.append(self._disc_step(amp_policy, stats))
+        self.replay.extend(amp_policy.detach())
+        return stats, amp_policy, expert_seen
 
     def _check_batch(self, td: TensorDictBase) -> None:
         for key in ((GROUP, "observation"), ("next", GROUP, "observation"), ("next", GROUP, "reward"),

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
+from ..amp.cli import run_training
 from .config import PRESETS, MappoConfig, parse_assignments, preset
 
 
@@ -58,23 +58,12 @@ def config_from_args(args: argparse.Namespace) -> MappoConfig:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
     from .trainer import MappoTrainer
 
-    out = Path(args.out)
-    ckpt_path = out / CHECKPOINT_NAME
-    if args.resume and ckpt_path.exists():
-        cfg = MappoConfig.from_dict(load_checkpoint(ckpt_path)["config"])  # the run's own config
-        if args.total_frames is not None:
-            cfg.total_frames = args.total_frames
-        print(f"resuming {ckpt_path}")
-    else:
-        cfg = config_from_args(args)
-        if args.init is None:
-            print("note: no --init given: training from scratch (the paper's baseline); pass --init RUN for CooHOI")
-    trainer = MappoTrainer(cfg, out, resume=args.resume)
-    trainer.train(progress=not args.no_progress)
-    if trainer.logger is not None:
-        trainer.logger.close()
-    print(f"done: {trainer.iteration_count} iterations, {trainer.frames} frames; checkpoint {ckpt_path}")
-    return 0
+    return run_training(args, MappoConfig, MappoTrainer, _new_config)
+
+
+def _new_config(args: argparse.Namespace) -> MappoConfig:
+    if args.init is None:
+        print("note: no --init given: training from scratch (the paper's baseline); pass --init RUN for CooHOI")
+    return config_from_args(args)

@@ -21,7 +21,6 @@ The discriminator step, the progress-bar loop and checkpoint writing are inherit
 from __future__ import annotations
 
 import json
-import math
 import time
 import warnings
 from pathlib import Path
@@ -128,18 +127,8 @@ class MappoTrainer(AmpTrainer):
         t0 = time.perf_counter()
         td, amp, t_collect = self._rollout()
 
-        flat = td.reshape(-1)  # (B*T) world-steps, each with N agents
-        amp_policy = amp.reshape(-1, amp.shape[-1])  # all agents' transitions
-        n = flat.shape[0]
-        n_mb = max(1, math.ceil(n / cfg.ppo_minibatch))
-        stats: dict[str, list[float]] = {}
-        expert_seen = []
-        for _ in range(cfg.num_epochs):
-            perm = torch.randperm(n, device=self.device)
-            for idx in perm.chunk(n_mb):
-                self._mappo_step(flat[idx], stats, train_actor)
-                expert_seen.append(self._disc_step(amp_policy, stats))
-        self.replay.extend(amp_policy.detach())
+        stats, amp_policy, expert_seen = self._update(
+            td, amp, lambda mb, st: self._mappo_step(mb, st, train_actor))
 
         # normalisers: fixed during the iteration, folded in after it (the actor's only once it trains)
         if train_actor:
