@@ -67,12 +67,6 @@ def heading_from_mat(root_mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x / n, y / n
 
 
-def heading_direction(root_quat: np.ndarray) -> np.ndarray:
-    """Unit xy facing of the root, (..., 2)."""
-    c, s = heading_cos_sin(root_quat)
-    return np.stack((c, s), axis=-1)
-
-
 def yaw_rotate_inv(v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Rotate vectors v (..., K, 3) by minus the yaw whose cos/sin are c, s (...)."""
     c = c[..., None]
