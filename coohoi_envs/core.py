@@ -127,7 +127,8 @@ class CarryCore:
             ms = config.motion_set
             self.motions = ms if hasattr(ms, "sample_states") else MotionLibrary.from_file(ms or DEFAULT_MOTION_SET)
         if nthread is None:
-            nthread = 1 if num_worlds < 8 else min(2, os.cpu_count() or 1)
+            # the cores this process may use (taskset/cgroups), not the machine's
+            nthread = 1 if num_worlds < 8 else min(2, len(os.sched_getaffinity(0)))
         self.batch = mujoco.batch.Batch(self.model, num_worlds, nthread=nthread, persistent=True)
         b = self.batch
         self._qpos, self._qvel, self._ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
