@@ -147,9 +147,12 @@ def main(argv=None) -> int:
         return float(np.asarray(metrics[k])[: max(1, n // 10)].mean())
 
     train_fps = tr.frames / wall
+    # the env's time inside this run (policy-visited states, not random actions' cheaper ones)
+    env_seconds = float(np.sum(cfg.frames_per_iteration / np.asarray(metrics["time/env_fps"])))
     summary = {
         "minutes": wall / 60, "iterations": tr.iteration_count, "frames": tr.frames, "train_fps": train_fps,
         "env_only_fps": base["env_fps"], "core_fps": base["core_fps"], "train_vs_env": train_fps / base["env_fps"],
+        "env_fps_in_run": tr.frames / env_seconds, "train_vs_env_in_run": env_seconds / wall,
         "random": {k: base[k] for k in TERMS + ("success_rate",)},
         "first_10pct": {k: first("reward/" + k) for k in TERMS},
         "last_10pct": {k: tail("reward/" + k) for k in TERMS},

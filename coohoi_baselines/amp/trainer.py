@@ -240,6 +240,11 @@ class AmpTrainer:
         m["time/fps"] = self.cfg.frames_per_iteration / dt
         m["time/collect_fps"] = self.cfg.frames_per_iteration / max(t_collect, 1e-9)
         m["time/iteration_s"] = dt
+        # the env's own cost on the states this policy visits (physics depends on them: a policy
+        # that holds the box costs ~1.5x the contacts of random actions), and its share of the wall
+        env_s = self.collector.env_seconds
+        m["time/env_fps"] = self.cfg.frames_per_iteration / max(env_s, 1e-9)
+        m["time/env_fraction"] = env_s / dt
         return m
 
     # ------------------------------------------------------------------ the loop

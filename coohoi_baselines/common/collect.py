@@ -14,6 +14,7 @@ mixes two episodes.
 
 from __future__ import annotations
 
+import time
 from typing import Any, Optional
 
 import torch
@@ -70,6 +71,7 @@ class RolloutCollector:
         self.env, self.policy, self.device = env, policy, torch.device(device)
         self.history = AmpHistory(amp_steps)
         self.td: Optional[TensorDictBase] = None
+        self.env_seconds = 0.0  # time inside the env's step (+ autoreset) during the last collect()
 
     def reset(self) -> None:
         self.td = self.env.reset()
@@ -81,10 +83,13 @@ class RolloutCollector:
         if self.td is None:
             self.reset()
         steps = []
+        self.env_seconds = 0.0
         with set_exploration_type(exploration):
             for _ in range(horizon):
                 td = self.policy(self.td)
+                t0 = time.perf_counter()
                 td, nxt = self.env.step_and_maybe_reset(td)
+                self.env_seconds += time.perf_counter() - t0
                 td.set(AMP_STACK_KEY, self.history.push(td.get(("next",) + AMP_KEY)))
                 done = td.get(("next", "done")).reshape(-1)
                 if done.any():

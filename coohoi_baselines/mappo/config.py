@@ -66,7 +66,9 @@ def _paper() -> MappoConfig:
 
 
 def _cpu() -> MappoConfig:
-    net = NetConfig(actor_hidden=(512, 256), critic_hidden=(512, 256), disc_hidden=(512, 256))
+    # [256,256] actor, [256,128] critic/discriminator: updates 0.34 s per 2048 frames on one core
+    # against 0.71 s for [512,256] (docs/benchmarks.md), so training keeps pace with the physics
+    net = NetConfig(actor_hidden=(256, 256), critic_hidden=(256, 128), disc_hidden=(256, 128))
     return MappoConfig(num_envs=64, horizon=32, num_epochs=2, ppo_minibatch=1024, amp_minibatch=512, lr=1e-4,
                        replay_size=32768, total_frames=500_000, checkpoint_every=25, critic_warmup_iters=10, net=net)
 
