@@ -135,7 +135,7 @@ def main(argv=None) -> int:
                   f"sr {m['episodes/success_rate']:.3f}", flush=True)
     wall = time.perf_counter() - t0
     tr.save()
-    tr.logger.close()
+    tr.close()
     metrics = read_metrics(out / "metrics.csv")
     n = len(metrics["frames"])
     last = slice(max(0, n - max(1, n // 10)), n)  # the last 10 % of iterations

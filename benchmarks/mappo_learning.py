@@ -44,7 +44,7 @@ def train(init: str, out: Path, iterations: int, seed: int, warmup: int) -> dict
     tr = MappoTrainer(cfg, out, tensorboard=False)
     t0 = time.perf_counter()
     tr.train(max_iterations=iterations, progress=True, save_final=True)
-    tr.logger.close()
+    tr.close()
     return {"seconds": time.perf_counter() - t0, "frames": tr.frames, "iterations": tr.iteration_count,
             "world_steps_per_s": tr.frames / (time.perf_counter() - t0)}
 

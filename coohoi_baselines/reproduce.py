@@ -102,7 +102,7 @@ def train_stage1(rp: ReproducePreset, out: Path, seed: int, device: str, progres
     print(f"[reproduce] stage 1: AMP, single agent, {cfg.total_frames} frames -> {run_dir}")
     tr = AmpTrainer(cfg, run_dir, resume=state is False)
     tr.train(progress=progress)
-    tr.logger.close()
+    tr.close()
     return run_dir
 
 
@@ -129,7 +129,7 @@ def train_mappo(rp: ReproducePreset, out: Path, name: str, init: str, seed: int,
           f"{cfg.total_frames} world-steps -> {run_dir}")
     tr = MappoTrainer(cfg, run_dir, resume=state is False)
     tr.train(progress=progress)
-    tr.logger.close()
+    tr.close()
     return run_dir
 
 

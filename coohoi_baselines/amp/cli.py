@@ -18,6 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="cpu | cuda (default: the preset's, cpu)")
     p.add_argument("--checkpoint-every", type=int, default=None, help="iterations between checkpoints")
+    p.add_argument("--workers", type=int, default=None,
+                   help="collector worker processes (TorchRL MultiSyncCollector); default: collect in-process")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt (its config)")
     p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
                    help="AmpConfig overrides, e.g. lr=3e-4 num_epochs=4 net.actor_hidden=256,128 bf16=True")
@@ -39,7 +41,8 @@ def _new_config(args: argparse.Namespace):
     env_kwargs = dict(overrides.pop("env_kwargs", {}))
     env_kwargs.update(parse_assignments(args.env_set))
     for field, value in (("env_id", args.env), ("num_envs", args.num_envs), ("total_frames", args.total_frames),
-                         ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every)):
+                         ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every),
+                         ("collector_workers", args.workers)):
         if value is not None:
             overrides[field] = value
     overrides["env_kwargs"] = env_kwargs
@@ -60,8 +63,9 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
     else:
         cfg = new_config(args)
     trainer = trainer_cls(cfg, out, resume=args.resume)
-    trainer.train(progress=not args.no_progress)
-    if trainer.logger is not None:
-        trainer.logger.close()
+    try:
+        trainer.train(progress=not args.no_progress)
+    finally:
+        trainer.close()
     print(f"done: {trainer.iteration_count} iterations, {trainer.frames} frames; checkpoint {ckpt_path}")
     return 0

@@ -59,6 +59,9 @@ class AmpConfig:
     # runs torch on one thread (its threads fought the physics'); for the updates the idle 2-core
     # machine measured 2 threads 20 % faster than 1 (docs/benchmarks.md)
     torch_threads: int = 0
+    # 0/1: collect in this process from one batched env; W >= 2: W worker processes through
+    # TorchRL's MultiSyncCollector, each with num_envs / W worlds (common/multi_collect.py)
+    collector_workers: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.net, dict):
@@ -74,6 +77,11 @@ class AmpConfig:
         for name in ("lr", "gamma", "lmbda", "clip_epsilon"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)!r}")
+        if not isinstance(self.collector_workers, int) or self.collector_workers < 0:
+            raise ValueError(f"collector_workers must be an int >= 0, got {self.collector_workers!r}")
+        if self.collector_workers > 1 and self.num_envs % self.collector_workers:
+            raise ValueError(f"num_envs={self.num_envs} must be divisible by collector_workers="
+                             f"{self.collector_workers}")
         if not isinstance(self.torch_threads, int) or self.torch_threads < 0:
             raise ValueError(f"torch_threads must be an int >= 0, got {self.torch_threads!r}")
         if self.loss_critic_type not in ("l1", "l2", "smooth_l1"):

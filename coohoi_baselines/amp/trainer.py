@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
+from functools import partial
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 import torch
@@ -28,7 +30,7 @@ from coohoi_envs.observations import AMP_FEATURE_DIM
 
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint, rng_state, save_checkpoint, set_rng_state
 from ..common.collect import AMP_STACK_KEY, GROUP, NonFiniteError, RolloutCollector, check_finite
-from ..common.env_state import get_env_state, set_env_state
+from ..common.multi_collect import MultiProcessCollector
 from ..common.envs import make_env
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
@@ -55,7 +57,7 @@ class AmpTrainer:
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
-        self.env = make_env(cfg.env_id, cfg.num_envs, 1, self.device, cfg.seed, **cfg.env_kwargs)
+        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
         self.motion = MotionLibrary.from_file(cfg.motion_set or DEFAULT_MOTION_SET)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
 
@@ -101,7 +103,30 @@ class AmpTrainer:
         self.disc_optim = torch.optim.Adam(self.disc.parameters(), lr=cfg.disc_lr or cfg.lr)
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
-        self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
+        if cfg.collector_workers > 1:
+            W = cfg.collector_workers
+            threads = max(1, len(os.sched_getaffinity(0)) // W)  # physics threads per worker
+            fns = [self._env_factory(cfg.num_envs // W, cfg.seed + 1 + w, threads) for w in range(W)]
+            self.collector = MultiProcessCollector(fns, self.actor, cfg.num_envs, cfg.horizon, cfg.amp_obs_steps,
+                                                   self.device, seed=cfg.seed + 1)
+        else:
+            self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
+
+    def _local_worlds(self) -> int:
+        """Worlds of this process's env: all of them, or one (for specs) when workers collect."""
+        return 1 if self.cfg.collector_workers > 1 else self.cfg.num_envs
+
+    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None) -> Callable[[], Any]:
+        """A picklable callable building this trainer's env (here and in collector workers)."""
+        cfg = self.cfg
+        return partial(make_env, cfg.env_id, num_worlds, 1, "cpu" if nthread else self.device, seed,
+                       nthread=nthread, **cfg.env_kwargs)
+
+    def close(self) -> None:
+        """Stop collector workers (if any) and close the logs."""
+        self.collector.close()
+        if self.logger is not None:
+            self.logger.close()
 
     @property
     def checkpoint_path(self) -> Optional[Path]:
@@ -287,7 +312,7 @@ class AmpTrainer:
             "optim": {"ppo": self.optim.state_dict(), "discriminator": self.disc_optim.state_dict()},
             "replay": self.replay.state_dict(),
             "rng": rng_state({"motion": self.np_rng}),
-            "env_state": get_env_state(self.env),
+            "env_state": self.collector.env_state(),
             "collector": self.collector.state_dict(),
         }
 
@@ -300,7 +325,7 @@ class AmpTrainer:
         self.optim.load_state_dict(ckpt["optim"]["ppo"])
         self.disc_optim.load_state_dict(ckpt["optim"]["discriminator"])
         self.replay.load_state_dict(ckpt["replay"])
-        set_env_state(self.env, ckpt["env_state"])
+        self.collector.load_env_state(ckpt["env_state"])
         self.collector.load_state_dict(ckpt["collector"])
         set_rng_state(ckpt["rng"], {"motion": self.np_rng})
         self.iteration_count, self.frames = int(ckpt["iteration"]), int(ckpt["frames"])

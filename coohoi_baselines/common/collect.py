@@ -22,6 +22,8 @@ from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from .env_state import get_env_state, set_env_state
+
 GROUP = "humanoid"
 AMP_KEY = (GROUP, "info", "amp_obs")
 AMP_STACK_KEY = (GROUP, "amp_stack")  # (B, T, N, K*105) features of each transition
@@ -48,6 +50,7 @@ class AmpHistory:
             raise ValueError(f"amp_obs_steps must be >= 2 (a transition), got {num_steps}")
         self.K = num_steps
         self.frames: Optional[torch.Tensor] = None  # (B, N, K, F)
+        self.pending: Optional[torch.Tensor] = None  # (B,) worlds whose restart awaits the next batch
 
     def reset(self, amp: torch.Tensor, mask: Optional[torch.Tensor] = None) -> None:
         """Restart the history of worlds ``mask`` (all) from frame ``amp`` (B, N, F)."""
@@ -62,6 +65,35 @@ class AmpHistory:
         """Append frame ``a_{t+1}``; returns the transition's stack (B, N, K*F), oldest first."""
         self.frames = torch.cat((self.frames[..., 1:, :], amp_next.unsqueeze(-2)), dim=-2)
         return self.frames.flatten(-2)
+
+    def stack_trajectory(self, td: TensorDictBase, next_root_amp: Optional[torch.Tensor] = None) -> torch.Tensor:
+        """The (B, T, N, K*F) stacks of a (B, T) batch of transitions, continuing this history.
+
+        After a done step the history restarts from the next step's root frame (the new
+        episode's first). For the batch's last step that frame is ``next_root_amp`` when the
+        caller has it (in-process collection); otherwise the restart waits for the next batch's
+        first root frame (worker-process collection), which is the same frame.
+        """
+        amp_root, amp_next = td.get(AMP_KEY), td.get(("next",) + AMP_KEY)
+        done = td.get(("next", "done")).reshape(td.shape[0], td.shape[1])
+        if self.frames is None:
+            self.reset(amp_root[:, 0])
+        elif self.pending is not None:
+            self.reset(amp_root[:, 0], self.pending)
+        self.pending = None
+        T = td.shape[1]
+        stacks = []
+        for t in range(T):
+            stacks.append(self.push(amp_next[:, t]))
+            if not done[:, t].any():
+                continue
+            if t + 1 < T:
+                self.reset(amp_root[:, t + 1], done[:, t])
+            elif next_root_amp is not None:
+                self.reset(next_root_amp, done[:, t])
+            else:
+                self.pending = done[:, t].clone()
+        return torch.stack(stacks, dim=1)
 
 
 class RolloutCollector:
@@ -88,15 +120,22 @@ class RolloutCollector:
             for _ in range(horizon):
                 td = self.policy(self.td)
                 t0 = time.perf_counter()
-                td, nxt = self.env.step_and_maybe_reset(td)
+                td, self.td = self.env.step_and_maybe_reset(td)
                 self.env_seconds += time.perf_counter() - t0
-                td.set(AMP_STACK_KEY, self.history.push(td.get(("next",) + AMP_KEY)))
-                done = td.get(("next", "done")).reshape(-1)
-                if done.any():
-                    self.history.reset(nxt.get(AMP_KEY), done)
                 steps.append(td)
-                self.td = nxt
-        return torch.stack(steps, dim=1)
+        out = torch.stack(steps, dim=1)
+        out.set(AMP_STACK_KEY, self.history.stack_trajectory(out, self.td.get(AMP_KEY)))
+        return out
+
+    def env_state(self) -> Any:
+        """The physics of every world (``common.env_state``), for bit-exact resume."""
+        return get_env_state(self.env)
+
+    def load_env_state(self, state: Any) -> None:
+        set_env_state(self.env, state)
+
+    def close(self) -> None:
+        pass
 
     # -------------------------------------------------------------- resume support
     def state_dict(self) -> dict[str, Any]:

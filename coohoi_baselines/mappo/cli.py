@@ -22,6 +22,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="cpu | cuda")
     p.add_argument("--checkpoint-every", type=int, default=None, help="iterations between checkpoints")
+    p.add_argument("--workers", type=int, default=None,
+                   help="collector worker processes (TorchRL MultiSyncCollector); default: collect in-process")
     p.add_argument("--critic-warmup", type=int, default=None, metavar="ITERS",
                    help="critic-only iterations before the actor trains (preset's by default)")
     p.add_argument("--no-stand-point", action="store_true", help="ablation: stand-point observation zeroed")
@@ -46,7 +48,7 @@ def config_from_args(args: argparse.Namespace) -> MappoConfig:
     named = (("num_agents", args.num_agents), ("object", args.object), ("init", args.init),
              ("num_envs", args.num_envs), ("total_frames", args.total_frames), ("seed", args.seed),
              ("device", args.device), ("checkpoint_every", args.checkpoint_every),
-             ("critic_warmup_iters", args.critic_warmup))
+             ("critic_warmup_iters", args.critic_warmup), ("collector_workers", args.workers))
     for field, value in named:
         if value is not None:
             overrides[field] = value

@@ -23,8 +23,9 @@ from __future__ import annotations
 import json
 import time
 import warnings
+from functools import partial
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 import torch
@@ -65,6 +66,9 @@ class MappoTrainer(AmpTrainer):
 
     KIND = "mappo"
 
+    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None) -> Callable[[], Any]:
+        return partial(make_coop_env, self.cfg, num_worlds, seed, nthread=nthread)
+
     def __init__(self, cfg: MappoConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
         self.out_dir = None if out_dir is None else Path(out_dir)
@@ -84,7 +88,7 @@ class MappoTrainer(AmpTrainer):
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
-        self.env = make_coop_env(cfg, seed=cfg.seed)
+        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
         self.n_agents = self.env.n_agents
         self.motion = motion_library(cfg.motion_set, cfg.no_reverse_walk)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
