@@ -52,7 +52,7 @@ def add_evaluate_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--num-agents", type=int, nargs="+", default=None, metavar="N",
                    help="cooperative runs: agent counts to evaluate the shared actor with, e.g. 2 4 "
                         "(default: the run's own)")
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--device", default="auto", help="auto (CUDA when present) | cpu | cuda")
     p.add_argument("--video", default=None, metavar="OUT.mp4",
                    help="also render two episodes of world 0 (all its agents)")
     p.add_argument("--out", default=None, help="table path stem (default <run>/eval → eval.csv, eval.md)")

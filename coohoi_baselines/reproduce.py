@@ -62,7 +62,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="cpu (<= 2 h on 2 cores), paper (GPU sizes), tiny (seconds, tests)")
     p.add_argument("--out", required=True, help="folder for the three runs, table.{md,csv} and curves")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--device", default="auto", help="auto (CUDA when present) | cpu | cuda")
     p.add_argument("--episodes", type=int, default=None, help="evaluation episodes per seed (preset's)")
     p.add_argument("--seeds", type=int, default=None, help="evaluation seeds (preset's)")
     p.add_argument("--no-progress", action="store_true")

@@ -137,3 +137,15 @@ def test_config_options_train(opts):
     assert all(v == v for k, v in m.items() if not k.startswith("episodes/"))  # no NaN metrics
     if cfg.net.learn_log_std:
         assert tr.policy.log_std.requires_grad
+
+
+def test_device_auto_resolves_and_bad_devices_are_named():
+    from coohoi_baselines.common.device import resolve_device
+
+    assert preset("cpu").device == "auto"  # CUDA when present, else CPU
+    assert resolve_device("auto").type == ("cuda" if torch.cuda.is_available() else "cpu")
+    with pytest.raises(ValueError, match="gpu0"):
+        preset("tiny", device="gpu0")
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="no CUDA"):
+            resolve_device("cuda")

@@ -16,7 +16,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--total-frames", type=int, default=None, help="env steps to train for")
     p.add_argument("--out", required=True, help="run directory (checkpoint.pt, metrics.csv, tb/, config.json)")
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--device", default=None, help="cpu | cuda (default: the preset's, cpu)")
+    p.add_argument("--device", default=None, help="auto | cpu | cuda (default: the preset's, auto = CUDA when present)")
     p.add_argument("--checkpoint-every", type=int, default=None, help="iterations between checkpoints")
     p.add_argument("--workers", type=int, default=None,
                    help="collector worker processes (TorchRL MultiSyncCollector); default: collect in-process")

@@ -10,6 +10,7 @@ import ast
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Optional, Sequence
 
+from ..common.device import check_device_name
 from ..common.networks import NetConfig
 
 
@@ -21,7 +22,7 @@ class AmpConfig:
     env_id: str = "CooHOI-Carry-v0"
     env_kwargs: dict = field(default_factory=dict)  # CarryConfig overrides (mass, init, distances, ...)
     num_envs: int = 4096
-    device: str = "cpu"  # collection and learning device ("cuda" when present)
+    device: str = "auto"  # networks, replay and env outputs: "auto" (CUDA when present) | "cpu" | "cuda[:i]"
     seed: int = 0
     # run length and bookkeeping
     total_frames: int = 4096 * 32 * 15000  # env steps (one per world per control step)
@@ -77,6 +78,7 @@ class AmpConfig:
         for name in ("lr", "gamma", "lmbda", "clip_epsilon"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)!r}")
+        check_device_name(self.device)  # availability is checked where the trainer starts
         if not isinstance(self.collector_workers, int) or self.collector_workers < 0:
             raise ValueError(f"collector_workers must be an int >= 0, got {self.collector_workers!r}")
         if self.collector_workers > 1 and self.num_envs % self.collector_workers:

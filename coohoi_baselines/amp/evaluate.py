@@ -12,6 +12,7 @@ from typing import Any, Optional, Sequence
 from coohoi_envs.humanoid import NUM_DOF
 
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
+from ..common.device import resolve_device
 from ..common.envs import env_id_kwargs, make_env
 from ..common.evaluation import MAX_EVAL_WORLDS, run_episodes, summarise, table_row, write_tables
 from ..common.networks import PolicyNet, make_actor
@@ -29,10 +30,11 @@ def load_policy(ckpt: dict[str, Any], device: Any = "cpu") -> tuple[PolicyNet, A
 
 def evaluate_amp(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int = 4,
                  obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
-                 env_overrides: Optional[dict] = None, device: str = "cpu", method: str = "CooHOI (AMP, ours)",
+                 env_overrides: Optional[dict] = None, device: str = "auto", method: str = "CooHOI (AMP, ours)",
                  video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True) -> list[dict]:
     """Evaluate, print the paper-format table, write ``<run>/eval.{csv,md}`` (or ``out_stem``)."""
     path = resolve_checkpoint(run_or_checkpoint)
+    device = resolve_device(device)
     ckpt = load_checkpoint(path, map_location=device)
     cfg = AmpConfig.from_dict(ckpt["config"])
     _, actor = load_policy(ckpt, device)

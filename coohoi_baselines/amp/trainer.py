@@ -31,6 +31,7 @@ from coohoi_envs.observations import AMP_FEATURE_DIM
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint, rng_state, save_checkpoint, set_rng_state
 from ..common.collect import AMP_STACK_KEY, GROUP, NonFiniteError, RolloutCollector, check_finite
 from ..common.multi_collect import MultiProcessCollector
+from ..common.device import resolve_device
 from ..common.envs import make_env
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
@@ -52,7 +53,7 @@ class AmpTrainer:
                  tensorboard: bool = True) -> None:
         self.cfg = cfg
         self.out_dir = None if out_dir is None else Path(out_dir)
-        self.device = torch.device(cfg.device)
+        self.device = resolve_device(cfg.device)
         if cfg.torch_threads > 0:
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)

@@ -15,6 +15,7 @@ from coohoi_envs.humanoid import NUM_DOF
 
 from ..amp.evaluate import DEFAULT_NOISE_UNIT
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
+from ..common.device import resolve_device
 from ..common.evaluation import MAX_EVAL_WORLDS, run_episodes, summarise, table_row, write_tables
 from ..common.networks import PolicyNet
 from .config import MappoConfig
@@ -42,11 +43,12 @@ def load_shared_actor(ckpt: dict[str, Any], layout: Any, device: Any = "cpu"):
 
 def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int = 4,
                    obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
-                   env_overrides: Optional[dict] = None, device: str = "cpu", method: Optional[str] = None,
+                   env_overrides: Optional[dict] = None, device: str = "auto", method: Optional[str] = None,
                    video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True,
                    num_agents: Optional[Sequence[int]] = None) -> list[dict]:
     """Evaluate for each agent count and noise level; print progress, write ``<run>/eval.{csv,md}``."""
     path = resolve_checkpoint(run_or_checkpoint)
+    device = resolve_device(device)
     ckpt = load_checkpoint(path, map_location=device)
     cfg = MappoConfig.from_dict(ckpt["config"])
     method = method or method_name(cfg)

@@ -39,6 +39,7 @@ from coohoi_envs.torchrl_env import CoopCarryTorchEnv
 from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
 from ..common.collect import GROUP, check_finite
+from ..common.device import resolve_device
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator
 from ..common.normalization import RunningValueNorm
@@ -57,7 +58,7 @@ def make_coop_env(cfg: MappoConfig, num_worlds: Optional[int] = None, seed: Opti
     kwargs.update(overrides)
     num_agents = int(kwargs.pop("num_agents", cfg.num_agents))
     obj = kwargs.pop("object", cfg.object)
-    return CoopCarryTorchEnv(num_worlds=num_worlds or cfg.num_envs, num_agents=num_agents, device=cfg.device,
+    return CoopCarryTorchEnv(num_worlds=num_worlds or cfg.num_envs, num_agents=num_agents, device=resolve_device(cfg.device),
                              seed=seed, object=obj, **kwargs)
 
 
@@ -78,12 +79,12 @@ class MappoTrainer(AmpTrainer):
             raise FileExistsError(f"{ckpt_path} exists: pass resume=True (--resume) to continue, or pick a new --out")
         init_ckpt = None
         if not cfg.from_scratch and not resuming:  # the single-agent skill: its shapes win over the preset's
-            init_ckpt = load_checkpoint(cfg.init, map_location=cfg.device)
+            init_ckpt = load_checkpoint(cfg.init, map_location=resolve_device(cfg.device))
             if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
                 raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
             cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
         self.cfg = cfg
-        self.device = torch.device(cfg.device)
+        self.device = resolve_device(cfg.device)
         if cfg.torch_threads > 0:
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
