@@ -108,8 +108,11 @@ class AmpTrainer:
             W = cfg.collector_workers
             threads = max(1, len(os.sched_getaffinity(0)) // W)  # physics threads per worker
             fns = [self._env_factory(cfg.num_envs // W, cfg.seed + 1 + w, threads) for w in range(W)]
+            # the workers wait while this process updates (synchronous collection), so the updates
+            # keep every core rather than TorchRL's default of cores - workers
             self.collector = MultiProcessCollector(fns, self.actor, cfg.num_envs, cfg.horizon, cfg.amp_obs_steps,
-                                                   self.device, seed=cfg.seed + 1)
+                                                   self.device, seed=cfg.seed + 1,
+                                                   num_threads=cfg.torch_threads or torch.get_num_threads())
         else:
             self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
 
