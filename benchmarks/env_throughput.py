@@ -53,27 +53,37 @@ def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 
         raw.step(nstep=core.frame_skip, stage=mujoco.mjtStage.mjSTAGE_VEL)
     raw_s = time.perf_counter() - t0
 
-    spent = {"physics": 0.0, "compute": 0.0, "reset": 0.0}
+    spent = {"physics": 0.0, "compute": 0.0, "reset": 0.0, "reset_mujoco": 0.0}
+    depth = {"reset": 0}  # CarryCore.reset may call itself (rejected reference starts): time the outer call
 
     def timed(fn, key):
         def call(*a, **kw):
+            depth[key] = depth.get(key, 0) + 1
             t = time.perf_counter()
-            out = fn(*a, **kw)
-            spent[key] += time.perf_counter() - t
-            return out
+            try:
+                return fn(*a, **kw)
+            finally:
+                depth[key] -= 1
+                if depth[key] == 0:
+                    spent[key] += time.perf_counter() - t
         return call
 
     core.batch.step = timed(core.batch.step, "physics")
     core.compute = timed(core.compute, "compute")
     core.reset = timed(core.reset, "reset")
+    # MuJoCo's own share of a reset: restart, new per-world constants, forward kinematics
+    for name in ("reset", "set_const", "forward"):
+        setattr(core.batch, name, timed(getattr(core.batch, name), "reset_mujoco"))
+    ended = 0
     t0 = time.perf_counter()
     for k in range(steps):
-        venv.step(actions[k])
+        _, _, term, trunc, _ = venv.step(actions[k])
+        ended += int((term | trunc).sum())
     env_s = time.perf_counter() - t0
     venv.close()
     ms = {k: 1e3 * v / steps for k, v in spent.items()}
     return {
-        "N": n,
+        "N": n, "resets_per_step": ended / steps,
         "env_sps": n * steps / env_s,
         "raw_sps": n * steps / raw_s,
         "ratio_raw": env_s / raw_s,
@@ -94,13 +104,14 @@ def main() -> None:
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}, "
           f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each), {args.policy} actions")
     print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}"
-          f"   ms per step: total = physics + compute + reset + other")
+          f"   ms per step: total = physics + compute + reset (of which MuJoCo) + other; resets/step")
     for n in args.sizes:
         r = bench(n, args.steps, args.nthread, args.policy)
         m = r["ms"]
-        other = r["ms_total"] - sum(m.values())
+        other = r["ms_total"] - m["physics"] - m["compute"] - m["reset"]
         print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}"
-              f"   {r['ms_total']:.2f} = {m['physics']:.2f} + {m['compute']:.2f} + {m['reset']:.2f} + {other:.2f}")
+              f"   {r['ms_total']:.2f} = {m['physics']:.2f} + {m['compute']:.2f} + {m['reset']:.2f} "
+              f"({m['reset_mujoco']:.2f}) + {other:.2f}; {r['resets_per_step']:.2f}")
 
 
 if __name__ == "__main__":
