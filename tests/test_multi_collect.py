@@ -77,3 +77,14 @@ def test_mappo_collects_through_workers():
         assert tr.frames == cfg.frames_per_iteration and m["time/fps"] > 0
     finally:
         tr.close()
+
+
+def test_cli_workers_flag_trains_through_workers(tmp_path):
+    from coohoi_envs.cli import main
+
+    out = tmp_path / "run"
+    assert main(["train", "amp", "--preset", "tiny", "--num-envs", "4", "--total-frames", "64", "--workers", "2",
+                 "--out", str(out), "--no-progress", "--env-set", "max_episode_steps=6"]) == 0
+    ckpt = torch.load(out / "checkpoint.pt", weights_only=True)
+    assert ckpt["config"]["collector_workers"] == 2 and ckpt["frames"] == 64
+    assert ckpt["env_state"] is None and ckpt["collector"]["batches"] == 2  # the worlds lived in the workers
