@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from .config import PRESETS, parse_assignments, preset
 
@@ -11,9 +12,18 @@ from .config import PRESETS, parse_assignments, preset
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("amp", help="PPO + adversarial motion prior, single-agent carry skill")
     p.add_argument("--env", default="CooHOI-Carry-v0", help="Gymnasium id (default CooHOI-Carry-v0)")
-    p.add_argument("--preset", default="cpu", choices=sorted(PRESETS), help="config preset (default cpu)")
+    add_training_arguments(p, PRESETS, frames="env steps to train for",
+                           set_example="lr=3e-4 num_epochs=4 net.actor_hidden=256,128 bf16=True",
+                           env_set_example="init=mixed mass=2,5 target_distance=1,3")
+    p.set_defaults(func=run)
+
+
+def add_training_arguments(p: argparse.ArgumentParser, presets: dict, frames: str, set_example: str,
+                           env_set_example: str) -> None:
+    """The arguments every ``coohoi train`` trainer takes (read back by ``training_overrides``)."""
+    p.add_argument("--preset", default="cpu", choices=sorted(presets), help="config preset (default cpu)")
     p.add_argument("--num-envs", type=int, default=None, help="parallel worlds (preset's by default)")
-    p.add_argument("--total-frames", type=int, default=None, help="env steps to train for")
+    p.add_argument("--total-frames", type=int, default=None, help=frames)
     p.add_argument("--out", required=True, help="run directory (checkpoint.pt, metrics.csv, tb/, config.json)")
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--device", default=None, help="auto | cpu | cuda (default: the preset's, auto = CUDA when present)")
@@ -22,11 +32,23 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="collector worker processes (TorchRL MultiSyncCollector); default: collect in-process")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt (its config)")
     p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
-                   help="AmpConfig overrides, e.g. lr=3e-4 num_epochs=4 net.actor_hidden=256,128 bf16=True")
+                   help=f"config field overrides, e.g. {set_example}")
     p.add_argument("--env-set", nargs="*", default=[], metavar="FIELD=VALUE",
-                   help="CarryConfig overrides, e.g. init=mixed mass=2,5 target_distance=1,3")
+                   help=f"CarryConfig overrides, e.g. {env_set_example}")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
+
+
+def training_overrides(args: argparse.Namespace, **named: Any) -> dict[str, Any]:
+    """Config overrides from ``--set``, ``--env-set`` and the shared flags, plus ``named`` ones
+    (trainer-specific flags); a flag left at None keeps the preset's value."""
+    overrides = parse_assignments(args.set)
+    env_kwargs = dict(overrides.pop("env_kwargs", {}))
+    env_kwargs.update(parse_assignments(args.env_set))
+    named.update(num_envs=args.num_envs, total_frames=args.total_frames, seed=args.seed, device=args.device,
+                 checkpoint_every=args.checkpoint_every, collector_workers=args.workers)
+    overrides.update({k: v for k, v in named.items() if v is not None})
+    overrides["env_kwargs"] = env_kwargs
+    return overrides
 
 
 def run(args: argparse.Namespace) -> int:
@@ -37,16 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _new_config(args: argparse.Namespace):
-    overrides = parse_assignments(args.set)
-    env_kwargs = dict(overrides.pop("env_kwargs", {}))
-    env_kwargs.update(parse_assignments(args.env_set))
-    for field, value in (("env_id", args.env), ("num_envs", args.num_envs), ("total_frames", args.total_frames),
-                         ("seed", args.seed), ("device", args.device), ("checkpoint_every", args.checkpoint_every),
-                         ("collector_workers", args.workers)):
-        if value is not None:
-            overrides[field] = value
-    overrides["env_kwargs"] = env_kwargs
-    return preset(args.preset, **overrides)
+    return preset(args.preset, **training_overrides(args, env_id=args.env))
 
 
 def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) -> int:

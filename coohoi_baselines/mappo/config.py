@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
-from ..amp.config import AmpConfig, parse_assignments  # noqa: F401  (re-exported for the CLI)
+from ..amp.config import AmpConfig
 from ..amp.config import preset as amp_preset
 from ..common.networks import NetConfig
 
