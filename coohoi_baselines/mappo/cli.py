@@ -20,7 +20,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="critic-only iterations before the actor trains (preset's by default)")
     p.add_argument("--no-stand-point", action="store_true", help="ablation: stand-point observation zeroed")
     p.add_argument("--no-dynamics-obs", action="store_true",
-                   help="ablation: object velocity/angular velocity observation zeroed (see docs/baselines.md)")
+                   help="ablation: each agent observes the whole object's bounding box instead of its handle's "
+                        "(whole_object_obs, docs/baselines.md)")
     p.add_argument("--no-reverse-walk", action="store_true",
                    help="ablation: no backward clips for the discriminator, forward-only face reward")
     p.set_defaults(func=run)
