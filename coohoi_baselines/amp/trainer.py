@@ -51,14 +51,8 @@ class AmpTrainer:
 
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
-        self.cfg = cfg
         self.out_dir = None if out_dir is None else Path(out_dir)
-        self.device = resolve_device(cfg.device)
-        if cfg.torch_threads > 0:
-            torch.set_num_threads(cfg.torch_threads)
-        torch.manual_seed(cfg.seed)
-        self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
-        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
+        self._setup_runtime(cfg)
         self.motion = MotionLibrary.from_file(cfg.motion_set or DEFAULT_MOTION_SET)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
 
@@ -83,6 +77,16 @@ class AmpTrainer:
             self.out_dir.mkdir(parents=True, exist_ok=True)
             (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
             self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
+
+    def _setup_runtime(self, cfg: AmpConfig) -> None:
+        """Config, device, torch threads, seeds and this process's env (shared with MAPPO)."""
+        self.cfg = cfg
+        self.device = resolve_device(cfg.device)
+        if cfg.torch_threads > 0:
+            torch.set_num_threads(cfg.torch_threads)
+        torch.manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
+        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
 
     def _build_learning(self) -> None:
         """GAE, the PPO loss, optimisers, the policy AMP replay and the collector, over the networks

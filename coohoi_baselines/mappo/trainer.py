@@ -27,7 +27,6 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Callable, Optional
 
-import numpy as np
 import torch
 from tensordict import TensorDictBase
 
@@ -83,13 +82,7 @@ class MappoTrainer(AmpTrainer):
             if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
                 raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
             cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
-        self.cfg = cfg
-        self.device = resolve_device(cfg.device)
-        if cfg.torch_threads > 0:
-            torch.set_num_threads(cfg.torch_threads)
-        torch.manual_seed(cfg.seed)
-        self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
-        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
+        self._setup_runtime(cfg)
         self.n_agents = self.env.n_agents
         self.motion = motion_library(cfg.motion_set, cfg.no_reverse_walk)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
