@@ -54,7 +54,7 @@ def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 
     raw_s = time.perf_counter() - t0
 
     spent = {"physics": 0.0, "compute": 0.0, "reset": 0.0, "reset_mujoco": 0.0}
-    depth = {"reset": 0}  # CarryCore.reset may call itself (rejected reference starts): time the outer call
+    depth: dict[str, int] = {}  # CarryCore.reset may call itself (rejected reference starts): time the outer call
 
     def timed(fn, key):
         def call(*a, **kw):
