@@ -19,7 +19,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 STAGES = ("stage1_amp", "stage2_mappo", "scratch_mappo")
 
@@ -79,58 +79,56 @@ def _budget_reached(run_dir: Path, frames: int) -> Optional[bool]:
     return int(load_checkpoint(ckpt)["frames"]) >= frames
 
 
+def _run_stage(label: str, run_dir: Path, frames: int, config_cls, trainer_cls, new_config: Callable[[], Any],
+               describe: Callable[[Any], str], progress: bool) -> Path:
+    """Train ``run_dir`` to ``frames``: skip it if its checkpoint got there, resume it (with its own
+    config) if it stopped earlier, else start it from ``new_config()``."""
+    from .common.checkpoint import load_checkpoint
+
+    state = _budget_reached(run_dir, frames)
+    if state is True:
+        print(f"[reproduce] {label}: {run_dir} already trained, skipping")
+        return run_dir
+    cfg = config_cls.from_dict(load_checkpoint(run_dir)["config"]) if state is False else new_config()
+    print(f"[reproduce] {label}: {describe(cfg)} -> {run_dir}")
+    tr = trainer_cls(cfg, run_dir, resume=state is False)
+    tr.train(progress=progress)
+    tr.close()
+    return run_dir
+
+
 def train_stage1(rp: ReproducePreset, out: Path, seed: int, device: str, progress: bool) -> Path:
     from .amp.config import AmpConfig, preset
     from .amp.trainer import AmpTrainer
-    from .common.checkpoint import load_checkpoint
     from .common.envs import best_init
 
-    run_dir = out / "stage1_amp"
-    state = _budget_reached(run_dir, rp.amp_frames)
-    if state is True:
-        print(f"[reproduce] stage 1: {run_dir} already trained, skipping")
-        return run_dir
-    if state is False:
-        cfg = AmpConfig.from_dict(load_checkpoint(run_dir)["config"])
-    else:
+    def new_config() -> AmpConfig:
         env = dict(rp.amp_env)
         env.setdefault("init", best_init(rp.init_mode))
         kw: dict[str, Any] = dict(total_frames=rp.amp_frames, seed=seed, device=device, env_kwargs=env)
         if rp.amp_num_envs:
             kw["num_envs"] = rp.amp_num_envs
-        cfg = preset(rp.amp_preset, **kw)
-    print(f"[reproduce] stage 1: AMP, single agent, {cfg.total_frames} frames -> {run_dir}")
-    tr = AmpTrainer(cfg, run_dir, resume=state is False)
-    tr.train(progress=progress)
-    tr.close()
-    return run_dir
+        return preset(rp.amp_preset, **kw)
+
+    return _run_stage("stage 1", out / "stage1_amp", rp.amp_frames, AmpConfig, AmpTrainer, new_config,
+                      lambda cfg: f"AMP, single agent, {cfg.total_frames} frames", progress)
 
 
 def train_mappo(rp: ReproducePreset, out: Path, name: str, init: str, seed: int, device: str,
                 progress: bool) -> Path:
-    from .common.checkpoint import load_checkpoint
     from .mappo.config import MappoConfig, preset
     from .mappo.trainer import MappoTrainer
 
-    run_dir = out / name
-    state = _budget_reached(run_dir, rp.mappo_frames)
-    if state is True:
-        print(f"[reproduce] {name}: {run_dir} already trained, skipping")
-        return run_dir
-    if state is False:
-        cfg = MappoConfig.from_dict(load_checkpoint(run_dir)["config"])
-    else:
+    def new_config() -> MappoConfig:
         kw: dict[str, Any] = dict(total_frames=rp.mappo_frames, seed=seed, device=device, init=init,
                                   env_kwargs=dict(rp.mappo_env))
         if rp.mappo_num_envs:
             kw["num_envs"] = rp.mappo_num_envs
-        cfg = preset(rp.mappo_preset, **kw)
-    print(f"[reproduce] {name}: MAPPO, {cfg.num_agents} agents, {cfg.object}, init={cfg.init}, "
-          f"{cfg.total_frames} world-steps -> {run_dir}")
-    tr = MappoTrainer(cfg, run_dir, resume=state is False)
-    tr.train(progress=progress)
-    tr.close()
-    return run_dir
+        return preset(rp.mappo_preset, **kw)
+
+    return _run_stage(name, out / name, rp.mappo_frames, MappoConfig, MappoTrainer, new_config,
+                      lambda cfg: (f"MAPPO, {cfg.num_agents} agents, {cfg.object}, init={cfg.init}, "
+                                   f"{cfg.total_frames} world-steps"), progress)
 
 
 def plot_curves(runs: dict[str, Path], path: Path, title: str) -> Path:
