@@ -223,6 +223,10 @@ class AmpTrainer:
         with self._autocast():
             out = self.loss(mb)
         loss = out["loss_objective"] + out["loss_critic"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
+        self._optimise(loss, out, stats)
+
+    def _optimise(self, loss: torch.Tensor, out: TensorDictBase, stats: dict[str, list[float]]) -> None:
+        """One checked Adam step of actor and critic on ``loss``; logs the PPO loss terms of ``out``."""
         check_finite("PPO loss", loss.detach())
         self.optim.zero_grad(set_to_none=True)
         loss.backward()

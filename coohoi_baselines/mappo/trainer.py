@@ -37,7 +37,7 @@ from coohoi_envs.torchrl_env import CoopCarryTorchEnv
 
 from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
-from ..common.collect import GROUP, check_finite
+from ..common.collect import GROUP
 from ..common.device import resolve_device
 from ..common.logger import RunLogger
 from ..common.networks import Discriminator
@@ -149,17 +149,7 @@ class MappoTrainer(AmpTrainer):
         loss = out["loss_critic"]
         if train_actor:
             loss = loss + out["loss_objective"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
-        check_finite("PPO loss", loss.detach())
-        self.optim.zero_grad(set_to_none=True)
-        loss.backward()
-        params = [p for g in self.optim.param_groups for p in g["params"]]
-        gnorm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
-        check_finite("PPO gradient norm", gnorm)
-        self.optim.step()  # during warm-up the actor's grads are None: Adam leaves it untouched
-        for k in ("loss_objective", "loss_critic", "kl_approx", "clip_fraction", "explained_variance", "entropy"):
-            if k in out:
-                stats.setdefault("ppo/" + k, []).append(float(out[k].detach().float().mean()))
-        stats.setdefault("ppo/grad_norm", []).append(float(gnorm))
+        self._optimise(loss, out, stats)  # during warm-up the actor's grads are None: Adam leaves it untouched
 
     def _metrics(self, td: TensorDictBase, stats: dict[str, list[float]], dt: float, t_collect: float) -> dict:
         """Shared metrics (AMP's names: means over agents) plus ``agent{i}/...`` per agent."""
