@@ -17,7 +17,7 @@ import mujoco.batch
 import numpy as np
 
 from . import observations as obs_terms
-from . import rewards, terminations
+from . import fused_terms, rewards, terminations
 from .config import CarryConfig
 from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX, NUM_DOF, action_map, standing_root_height
 from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
@@ -152,24 +152,39 @@ class CarryCore:
         self.variant = np.zeros(B, dtype=np.int64)
         self._h_center, self._h_half, self._h_mat = np.zeros((B, A, 3)), np.ones((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1))
         self._o_center, self._o_half = np.zeros((B, A, 3)), np.ones((B, A, 3))  # the observed handle boxes
-        # the target handle's world geometry is fixed for an episode: vertices, held point, frame, stand point
-        self._target_geom = (np.zeros((B, A, 8, 3)), np.zeros((B, A, 3)), np.tile(np.eye(3), (B, A, 1, 1)), np.zeros((B, A, 3)))
         self.mass = np.full(B, self.asset.mass)
         self.handle = np.zeros((B, A), dtype=np.int64)
         self.target_pos = np.zeros((B, 3))
         self.target_quat = np.tile([1.0, 0, 0, 0], (B, 1))
-        self.target_mat = np.tile(np.eye(3), (B, 1, 1))
         self.steps = np.zeros(B, dtype=np.int64)
         self._warnings = np.zeros(B, dtype=np.int64)
-        self.rng = np.random.default_rng(seed)
-        self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
+        self.seed(seed)
         self.obs_dim = obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM + int(config.observe_mass)
         self.obs_layout = obs_terms.observation_layout(config.observe_mass)
+        self._all_worlds = np.arange(B)
+        ix = self.idx
+        self._fused_index = (ix.body, ix.body_linvel, ix.body_angvel, ix.fall_contact, ix.dof_qpos, ix.dof_qvel,
+                             int(ix.object_body), ix.object_linvel, ix.object_angvel)
+        self._fused_pool = (self.pool.rest_height, self.pool.half_extents,
+                            np.stack([a.bbox_center for a in self.pool.assets]))
+        self._fused_config = fused_terms.pack_config(config)
 
     # ------------------------------------------------------------------ resets
     def seed(self, seed: Optional[int]) -> None:
         self.rng = np.random.default_rng(seed)
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
+        self._draws: Optional[EpisodeDraw] = None  # pre-sampled episode draws, used from _draw_next on
+        self._draw_next = 0
+
+    def _take_draws(self, n: int) -> EpisodeDraw:
+        """The next ``n`` episode draws. They are sampled in blocks of at least 2·B: resets come a
+        few worlds at a time, and sampling is per-call overhead, not per-draw work."""
+        if self._draws is None or self._draw_next + n > self._draws.scale.shape[0]:
+            self._draws = sample_episode(self.cfg, self.asset, max(n, 2 * self.B, 64), self.rng)
+            self._draw_next = 0
+        d = self._draws.take(slice(self._draw_next, self._draw_next + n))
+        self._draw_next += n
+        return d
 
     def reset(self, ids: Optional[np.ndarray] = None, draw: Optional[EpisodeDraw] = None,
               reference: bool = True) -> None:
@@ -181,7 +196,7 @@ class CarryCore:
         if ids.size == 0:
             return
         n = ids.size
-        d = draw or sample_episode(self.cfg, self.asset, n, self.rng)
+        d = draw or self._take_draws(n)
         pool = self.pool
         variant = self.rng.integers(0, pool.size, n) if pool.size > 1 else np.zeros(n, dtype=np.int64)
         if pool.size > 1:  # resting heights of this reset's variants
@@ -194,7 +209,6 @@ class CarryCore:
         self.variant[ids] = variant
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
         self.target_pos[ids], self.target_quat[ids] = d.target_pos, d.target_quat
-        self.target_mat[ids] = quat_to_mat(d.target_quat)
         self._cache_handles(ids)
         self.steps[ids] = 0
 
@@ -243,10 +257,6 @@ class CarryCore:
             center, half = np.broadcast_to(bbox_c, center.shape), np.abs(np.swapaxes(hmat, -1, -2)) @ bbox_e[..., None]
             half = half[..., 0]
         self._o_center[ids], self._o_half[ids] = center, half
-        target = obs_terms.handle_world_geometry(self.target_pos[ids][:, None], self.target_mat[ids][:, None],
-                                                 center, half, hmat, self.cfg.stand_offset)
-        for cache, value in zip(self._target_geom, target):
-            cache[ids] = value
 
     def _apply_object_params(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         """Write each world's object dimensions, scale and mass as its own model fields."""
@@ -306,8 +316,34 @@ class CarryCore:
         """Observations, rewards and terminations of the current state of worlds ``ids`` (all).
 
         ``rewards=False`` skips reward and termination terms (zeros): for worlds just reset,
-        whose first observation is all that is needed.
+        whose first observation is all that is needed. One compiled pass (``fused_terms``);
+        ``compute_reference`` is the same from the numpy term functions.
         """
+        worlds = self._all_worlds if ids is None else np.asarray(ids, dtype=np.int64)
+        n, A = worlds.size, self.A
+        res = StepResult(
+            obs=np.empty((n, A, self.obs_dim), np.float32), reward=np.zeros((n, A), np.float32),
+            terms={}, terminated=np.zeros(n, bool), truncated=np.zeros(n, bool), reason=np.zeros(n, np.int8),
+            success=np.zeros(n, bool), distance=np.empty(n), amp_obs=np.empty((n, A, obs_terms.AMP_FEATURE_DIM), np.float32),
+        )
+        terms = np.zeros((len(TERM_NAMES), n, A))
+        fused_terms.carry_terms(
+            worlds, self._xpos, self._xmat, self._xquat, self._sensor, self._qpos, self._qvel,
+            *self._fused_index, self._h_center, self._h_half, self._h_mat, self._o_center, self._o_half,
+            self.target_pos, self.target_quat, *self._fused_pool,
+            self.variant, self.scale, self.mass, self.steps, *self._fused_config, rewards,
+            res.obs, res.amp_obs, terms, res.reward, res.terminated, res.reason, res.truncated,
+            res.success, res.distance,
+        )
+        res.terms = dict(zip(TERM_NAMES, terms))
+        if self.cfg.obs_noise_std > 0:
+            task = slice(obs_terms.HUMANOID_STATE_DIM, obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM)
+            res.obs[..., task] += self._noise_rng.normal(0.0, self.cfg.obs_noise_std, (n, A, obs_terms.TASK_DIM))
+        return res
+
+    def compute_reference(self, ids: Optional[np.ndarray] = None, rewards: bool = True) -> StepResult:
+        """``compute`` composed from the numpy term functions of SPEC §4–6 (the definition the
+        compiled pass is tested against)."""
         k = self._kinematics(slice(None) if ids is None else np.asarray(ids, dtype=np.int64))
         B, A = k.body_pos.shape[:2]
         obs = self._observe(k)
@@ -347,6 +383,11 @@ class CarryCore:
             seen = obs_terms.handle_world_geometry(
                 obj_pos[:, None], obj_mat, self._o_center[sel], self._o_half[sel], self._h_mat[sel], self.cfg.stand_offset,
             )[:3] + (handle[3],)  # the stand point stays the handle's
+        # the target pose's handle as the observation describes it (the whole object under whole_object_obs)
+        target = obs_terms.handle_world_geometry(
+            self.target_pos[sel][:, None], quat_to_mat(self.target_quat[sel])[:, None],
+            self._o_center[sel], self._o_half[sel], self._h_mat[sel], self.cfg.stand_offset,
+        )
         qpos, qvel = self._qpos[sel], self._qvel[sel]
         return _Kinematics(
             body_pos=body_pos, body_mat=body_mat, body_vel=body_vel, body_ang=sensor[:, ix.body_angvel],
@@ -354,7 +395,7 @@ class CarryCore:
             c=c, s=s, dof_pos=qpos[:, ix.dof_qpos], dof_vel=qvel[:, ix.dof_qvel],
             obj_pos=obj_pos, obj_quat=self._xquat[sel][:, ix.object_body],
             obj_vel=sensor[:, ix.object_linvel], obj_ang=sensor[:, ix.object_angvel],
-            handle=handle, seen=seen, target=tuple(t[sel] for t in self._target_geom),
+            handle=handle, seen=seen, target=target,
             obj_mat=obj_mat[:, 0],
             target_pos=self.target_pos[sel], target_quat=self.target_quat[sel],
             scale=self.scale[sel], mass=self.mass[sel], variant=self.variant[sel], steps=self.steps[sel],
@@ -427,17 +468,20 @@ class CarryCore:
     # ------------------------------------------------------------------ snapshots
     _BATCH_STATE = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied", "xfrc_applied",
                     "eq_active", "mocap_pos", "mocap_quat", "userdata", "plugin_state", "history")
-    _EPISODE_ARRAYS = ("scale", "mass", "variant", "handle", "target_pos", "target_quat", "target_mat", "steps")
+    _EPISODE_ARRAYS = ("scale", "mass", "variant", "handle", "target_pos", "target_quat", "steps")
 
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit: integration state of every world (MuJoCo's
-        mjSTATE_INTEGRATION fields, warm start included), per-world model fields, episode draws
-        and the generators' states. Numpy arrays and plain Python only."""
+        mjSTATE_INTEGRATION fields, warm start included), per-world model fields, episode draws,
+        the pre-sampled draws still to come and the generators' states. Numpy arrays and plain
+        Python only."""
         return {
             "batch": {f: self.batch.bind(f).copy() for f in self._BATCH_STATE},
             "arrays": {k: getattr(self, k).copy() for k in self._EPISODE_ARRAYS},
             "model": {f: v.copy() for f in sorted(mujoco.batch.MODEL_FIELDS)
                       if (v := self.batch.expanded(f)) is not None},
+            "draws": {} if self._draws is None else {k: v.copy() for k, v in self._draws.arrays().items()},
+            "draw_next": np.array([self._draw_next]),
             "rng": self.rng.bit_generator.state,
             "noise_rng": self._noise_rng.bit_generator.state,
         }
@@ -446,13 +490,16 @@ class CarryCore:
         """Restore ``get_state()`` into a core built with the same config and number of worlds."""
         for f, v in state["batch"].items():
             self.batch.bind(f)[...] = np.asarray(v)
-        for k, v in state["arrays"].items():
-            getattr(self, k)[...] = np.asarray(v)
+        for k in self._EPISODE_ARRAYS:
+            getattr(self, k)[...] = np.asarray(state["arrays"][k])
         for f, v in state["model"].items():  # per-world object geometry and mass, then constants
             self.batch.expand(f)[...] = np.asarray(v)
         self.batch.set_const()
         self.rng.bit_generator.state = state["rng"]
         self._noise_rng.bit_generator.state = state["noise_rng"]
+        draws = state.get("draws")  # absent from snapshots older than the pre-sampled draws
+        self._draws = EpisodeDraw(**{k: np.array(v) for k, v in draws.items()}) if draws else None
+        self._draw_next = int(np.asarray(state.get("draw_next", [0]))[0])
         self._cache_handles(np.arange(self.B))
         self.batch.forward()
         self._warnings = self._warning_totals()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -28,6 +28,13 @@ class EpisodeDraw:
     target_quat: np.ndarray  # (n, 4)
     agent_pos: np.ndarray  # (n, A, 2) xy of each root
     agent_yaw: np.ndarray  # (n, A)
+
+    def take(self, rows) -> "EpisodeDraw":
+        """A copy of the draws of ``rows`` (a slice or index array)."""
+        return EpisodeDraw(**{f.name: getattr(self, f.name)[rows].copy() for f in fields(self)})
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
 def _uniform(rng: np.random.Generator, bounds: tuple[float, float], shape) -> np.ndarray:
