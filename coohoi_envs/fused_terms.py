@@ -66,6 +66,17 @@ def _handle_geometry(op, om, center, half, hmat, offset, verts, held, frame, sta
 
 
 @njit(cache=True)
+def _put_box(o, j, verts, held, frame, rp, c, s):
+    """A handle box in the heading frame at o[j:j+33]: 8 vertices, held point, frame x and z axes."""
+    for v in range(8):
+        _put_local(o, j + 3 * v, verts[v, 0] - rp[0], verts[v, 1] - rp[1], verts[v, 2], c, s)
+    _put_local(o, j + 24, held[0] - rp[0], held[1] - rp[1], held[2], c, s)
+    _put_local(o, j + 27, frame[0, 0], frame[1, 0], frame[2, 0], c, s)
+    _put_local(o, j + 30, frame[0, 2], frame[1, 2], frame[2, 2], c, s)
+    return j + 33
+
+
+@njit(cache=True)
 def _quat_to_mat(q, m):
     """rotations.quat_to_mat of a unit wxyz quaternion into a row-major 9-vector."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -150,24 +161,11 @@ def carry_terms(worlds, xpos, xmat, xquat, sensor, qpos, qvel,
                 _handle_geometry(op, om, o_center[w, a], o_half[w, a], h_mat[w, a], offset,
                                  s_verts, s_held, s_frame, s_stand)
                 sv, sh, sf = s_verts, s_held, s_frame
-            for v in range(8):
-                _put_local(o, j, sv[v, 0] - rp[0], sv[v, 1] - rp[1], sv[v, 2], c, s)
-                j += 3
-            _put_local(o, j, sh[0] - rp[0], sh[1] - rp[1], sh[2], c, s)
-            _put_local(o, j + 3, sf[0, 0], sf[1, 0], sf[2, 0], c, s)
-            _put_local(o, j + 6, sf[0, 2], sf[1, 2], sf[2, 2], c, s)
-            _put_local(o, j + 9, ov[0], ov[1], ov[2], c, s)
-            _put_local(o, j + 12, oa[0], oa[1], oa[2], c, s)
-            j += 15
+            j = _put_box(o, j, sv, sh, sf, rp, c, s)
+            _put_local(o, j, ov[0], ov[1], ov[2], c, s)
+            _put_local(o, j + 3, oa[0], oa[1], oa[2], c, s)
             _handle_geometry(tp, tm, o_center[w, a], o_half[w, a], h_mat[w, a], offset, t_verts, t_held, t_frame, t_stand)
-            tv, th, tf = t_verts, t_held, t_frame
-            for v in range(8):
-                _put_local(o, j, tv[v, 0] - rp[0], tv[v, 1] - rp[1], tv[v, 2], c, s)
-                j += 3
-            _put_local(o, j, th[0] - rp[0], th[1] - rp[1], th[2], c, s)
-            _put_local(o, j + 3, tf[0, 0], tf[1, 0], tf[2, 0], c, s)
-            _put_local(o, j + 6, tf[0, 2], tf[1, 2], tf[2, 2], c, s)
-            j += 9
+            j = _put_box(o, j + 6, t_verts, t_held, t_frame, rp, c, s)
             if use_stand:
                 _put_local(o, j, stand[0] - rp[0], stand[1] - rp[1], 0.0, c, s)
             else:
