@@ -23,12 +23,14 @@ def tracking_model(timestep: float = 1.0 / 120.0) -> mujoco.MjModel:
 
 
 def track_clip(clip: MotionClip, duration: float | None = None, model: mujoco.MjModel | None = None,
-               head_min: float = 1.0) -> dict:
+               head_min: float = 1.0, max_root_error: float = 0.5) -> dict:
     """Start at the clip's first frame (with its velocities), drive the PD actuators with the clip's
     joint angles (held per frame, zero-order at the clip rate), root unassisted.
 
     Returns {"upright_time": seconds until the head first drops below ``head_min`` (or the full
-    duration), "head_z": per-step head heights, "root_xy_error": final root xy distance}.
+    duration), "following_time": seconds until the head drops or the root first strays more than
+    ``max_root_error`` m (xy) from the clip's root — upright *and* going where the clip goes,
+    "head_z": per-step head heights, "root_xy_error": per-step root xy distance from the clip}.
     """
     m = model or tracking_model()
     d = mujoco.MjData(m)
@@ -40,16 +42,18 @@ def track_clip(clip: MotionClip, duration: float | None = None, model: mujoco.Mj
     head = m.body("head").id
     duration = clip.duration if duration is None else duration
     n = int(round(duration / m.opt.timestep))
-    heads = np.empty(n)
-    upright = duration
+    heads, errors = np.empty(n), np.empty(n)
+    upright = following = duration
     for i in range(n):
         t = i * m.opt.timestep
         f = min(int(t * clip.fps + 1e-9), clip.num_frames - 1)
         d.ctrl[:] = clip.dof_pos[f]
         mujoco.mj_step(m, d)
         heads[i] = d.xpos[head, 2]
+        g = min(int((t + m.opt.timestep) * clip.fps + 1e-9), clip.num_frames - 1)  # the clip at the step's end
+        errors[i] = np.linalg.norm(d.qpos[:2] - q[g, :2])
         if heads[i] < head_min and upright == duration:
             upright = (i + 1) * m.opt.timestep
-    f = min(int(duration * clip.fps), clip.num_frames - 1)
-    return {"upright_time": upright, "head_z": heads,
-            "root_xy_error": float(np.linalg.norm(d.qpos[:2] - q[f, :2]))}
+        if (heads[i] < head_min or errors[i] > max_root_error) and following == duration:
+            following = (i + 1) * m.opt.timestep
+    return {"upright_time": upright, "following_time": following, "head_z": heads, "root_xy_error": errors}
