@@ -75,14 +75,23 @@ def test_hands_on_box_faces(clip_fk):
         assert np.all(np.abs(local[:, [0, 2]]) < half[[0, 2]]), "hand off the face"
 
 
-# Known failure, criterion kept: open-loop PD tracking of these kinematic gaits falls after
-# 0.55–2.4 s (measured per clip in docs/motions.md); a parameter sweep (cadence, sway, stance,
-# COM offset, bob) reached 2.3 s at best. A dynamically consistent (LIPM/ZMP) COM plan is the
-# next step. strict=False so that a clip that starts to pass shows up as XPASS.
-@pytest.mark.xfail(reason="PD-tracked generated gaits stay upright < 3 s (see docs/motions.md)", strict=False)
-@pytest.mark.parametrize("name", WALKS)
-def test_walk_pd_tracking_stays_upright(name):
+# Open-loop PD tracking (the clip's own joint targets, root unassisted, SPEC §8): the walk gaits'
+# parameters were searched for this (benchmarks/gait_search.py, docs/motions.md). Upright is
+# not enough: a gait that steps in place while the clip walks away would pass it, so the root
+# must also stay within 0.5 m of the clip's. The 1 m/s walk is the one the search has not solved
+# (best 1.7 s, docs/motions.md): strict, so a clip that starts to pass fails until this is removed.
+UNSOLVED = {"walk_forward_fast"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
+    reason="1 m/s: no searched gait followed by open-loop PD for 3 s yet", strict=True)) if n in UNSOLVED else n
+    for n in WALKS])
+def test_walk_pd_tracking_stays_upright_and_follows(name):
     clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
     assert clip.duration >= 3.0
     r = track_clip(clip, duration=3.0, model=tracking_model())
     assert r["upright_time"] >= 3.0, f"{name}: head below 1 m after {r['upright_time']:.2f} s"
+    assert r["following_time"] >= 3.0, (f"{name}: root {r['root_xy_error'].max():.2f} m from the clip's "
+                                        f"after {r['following_time']:.2f} s")
+    travelled = np.linalg.norm(clip.root_pos[int(3.0 * clip.fps), :2] - clip.root_pos[0, :2])
+    assert travelled > 0.5 or "turn" in clip.tags  # following means walking somewhere (turns turn on the spot)

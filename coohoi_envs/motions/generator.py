@@ -47,6 +47,8 @@ class Gait:
     sway: float = 0.025  # pelvis lateral shift towards the stance foot
     arm_swing: float = 0.25  # shoulder flexion amplitude, rad
     foot_back: float = 0.045  # footprints this far behind the root line: COM over the foot centre
+    pelvis_pitch: float = 0.0  # rad, + = forward lean of the pelvis
+    abdomen_pitch: float | None = None  # rad; None: 0.05 in the walking direction
 
 
 def _rot(axis: str, angles: np.ndarray) -> Rotation:
@@ -162,7 +164,9 @@ def _gait_frames(g: Gait, t: np.ndarray) -> Frames:
     xy = xy - side * (g.sway * phase)[:, None]
     z = g.height + g.bob * np.cos(2 * np.pi * (t - 0.5 * swing - g.step_time) / g.step_time)
     root = np.concatenate((xy, z[:, None]), axis=1)
-    return Frames(root, yaw, feet, arm_phase=phase, arm_swing=g.arm_swing, abdomen_pitch=0.05 * np.sign(g.forward))
+    abdomen = 0.05 * np.sign(g.forward) if g.abdomen_pitch is None else g.abdomen_pitch
+    return Frames(root, yaw, feet, pelvis_pitch=g.pelvis_pitch, arm_phase=phase, arm_swing=g.arm_swing,
+                  abdomen_pitch=abdomen)
 
 
 def _clip(name: str, f: Frames, tags: tuple[str, ...], box: tuple[np.ndarray, np.ndarray] | None = None) -> MotionClip:
@@ -236,15 +240,17 @@ def pickup_clip(name: str = "pick_up", duration: float = 4.0) -> MotionClip:
 
 
 # ---- the bundled set --------------------------------------------------------------------------
+# Speeds are the clips'; the other fields come from benchmarks/gait_search.py (docs/motions.md):
+# open-loop PD tracking of each clip stays upright and within 0.5 m of its root for ≥ 3 s.
 WALK_GAITS = {
-    "walk_forward_slow": Gait(forward=0.6, step_time=0.55, height=0.84),
-    "walk_forward": Gait(forward=1.0, step_time=0.45, height=0.80),
-    "walk_forward_fast": Gait(forward=1.3, step_time=0.4, height=0.78, lift=0.09),
-    "walk_backward": Gait(forward=-0.6, step_time=0.55, height=0.83, arm_swing=0.15),
-    "side_step_left": Gait(forward=0.0, lateral=0.25, step_time=0.5, stance_width=0.12, arm_swing=0.05, height=0.84),
-    "side_step_right": Gait(forward=0.0, lateral=-0.25, step_time=0.5, stance_width=0.12, arm_swing=0.05, height=0.84),
-    "turn_left": Gait(forward=0.0, yaw_rate=0.8, step_time=0.5, arm_swing=0.05, height=0.84),
-    "turn_right": Gait(forward=0.0, yaw_rate=-0.8, step_time=0.5, arm_swing=0.05, height=0.84),
+    "walk_forward_slow": Gait(forward=0.6, step_time=0.796, double_support=0.057, stance_width=0.096, lift=0.099, height=0.858, bob=0.017, sway=0.096, arm_swing=0.207, foot_back=0.092, pelvis_pitch=0.17, abdomen_pitch=-0.141),
+    "walk_forward": Gait(forward=0.8, step_time=0.534, double_support=0.049, stance_width=0.087, lift=0.107, height=0.809, bob=0.029, sway=0.047, arm_swing=0.204, foot_back=0.088, pelvis_pitch=0.199, abdomen_pitch=-0.216),
+    "walk_forward_fast": Gait(forward=1.0, step_time=0.4, height=0.78, lift=0.09),
+    "walk_backward": Gait(forward=-0.6, step_time=0.506, double_support=0.084, stance_width=0.086, lift=0.093, height=0.846, bob=0.029, sway=0.032, arm_swing=0.244, foot_back=-0.112, pelvis_pitch=0.153, abdomen_pitch=0.243),
+    "side_step_left": Gait(forward=0.0, lateral=0.25, step_time=0.456, double_support=0.15, stance_width=0.125, lift=0.064, height=0.812, bob=0.02, sway=0.016, arm_swing=0.351, foot_back=-0.025, pelvis_pitch=0.111, abdomen_pitch=0.243),
+    "side_step_right": Gait(forward=0.0, lateral=-0.25, step_time=0.443, double_support=0.159, stance_width=0.152, lift=0.084, height=0.818, bob=0.028, sway=0.03, arm_swing=0.246, foot_back=-0.018, pelvis_pitch=0.181, abdomen_pitch=-0.134),
+    "turn_left": Gait(forward=0.0, yaw_rate=0.8, step_time=0.458, double_support=0.308, stance_width=0.123, lift=0.088, height=0.833, bob=0.015, sway=0.035, arm_swing=0.0, foot_back=0.1, pelvis_pitch=-0.232, abdomen_pitch=0.104),
+    "turn_right": Gait(forward=0.0, yaw_rate=-0.8, step_time=0.369, double_support=0.097, stance_width=0.135, lift=0.051, height=0.809, bob=0.027, sway=0.02, arm_swing=0.018, foot_back=0.053, pelvis_pitch=-0.108, abdomen_pitch=0.24),
 }
 CARRY_GAIT = Gait(forward=0.8, step_time=0.5, height=0.82, sway=0.02, arm_swing=0.0)
 

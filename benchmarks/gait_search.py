@@ -1,0 +1,121 @@
+"""Search the generator's gait and posture parameters for walk clips that PD tracking follows
+(issue 5; how the bundled ``WALK_GAITS`` were chosen, docs/motions.md).
+
+For each named walk, a seeded (mu, lambda) evolution strategy over the ``Gait`` fields below
+maximises the worst, over three timesteps (1/120 s and ±3 %), of the clip's *following time*:
+seconds of open-loop PD tracking (``track_clip``: the clip's own joint targets, root
+unassisted) until the head drops below 1 m or the root strays 0.5 m from the clip's root. The
+speed (forward, lateral, yaw rate) stays the clip's; the timestep spread keeps the search off
+isolated lucky gaits; gaits failing the bundled clips' kinematic checks (stance feet sliding,
+floor penetration, joint limits) score 0. Prints each generation's best and the final parameters.
+
+    python benchmarks/gait_search.py walk_forward side_step_left [--iterations 40] [--seed 0] [--restarts 4]
+        [--start-from walk_forward_slow]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from coohoi_envs.humanoid import FOOT_INDEX, action_map
+from coohoi_envs.motions.generator import WALK_GAITS, Gait, walk_clip
+from coohoi_envs.motions.kinematics import forward_kinematics
+from coohoi_envs.motions.tracking import track_clip, tracking_model
+
+FIELDS = ("step_time", "double_support", "stance_width", "lift", "height", "bob", "sway", "foot_back",
+          "arm_swing", "pelvis_pitch", "abdomen_pitch")
+LOW = np.array([0.30, 0.04, 0.05, 0.03, 0.70, 0.0, 0.0, -0.15, 0.0, -0.45, -0.3])
+HIGH = np.array([0.95, 0.35, 0.18, 0.12, 0.88, 0.03, 0.10, 0.10, 0.5, 0.3, 0.3])
+DURATION = 4.0
+
+
+def gait_of(base: Gait, x: np.ndarray) -> Gait:
+    kw = {f: round(float(v), 3) for f, v in zip(FIELDS, x)}
+    kw["double_support"] = min(kw["double_support"], round(kw["step_time"] - 0.15, 3))  # a swing phase remains
+    return replace(base, **kw)
+
+
+MAX_SLIDE = 0.09  # m/s, under tests/test_bundled_clips.py's 0.1
+
+
+def kinematically_sound(clip) -> bool:
+    """The bundled clips' quality checks: stance feet still, no floor penetration, joint limits."""
+    k = forward_kinematics(clip.qpos())
+    speed = np.linalg.norm(np.gradient(k.body_pos[:, list(FOOT_INDEX), :2], 1 / clip.fps, axis=0), axis=-1)
+    am = action_map()
+    return bool((speed * (k.foot_lowest < 0.02)).max() < MAX_SLIDE and k.foot_lowest.min() > -0.01
+                and np.all(clip.dof_pos >= am.low) and np.all(clip.dof_pos <= am.high))
+
+
+def following(g: Gait, models) -> list[float]:
+    """Following time per model; zeros for a clip that fails the kinematic quality checks."""
+    clip = walk_clip("search", g, duration=DURATION + 0.5)
+    if not kinematically_sound(clip):
+        return [0.0] * len(models)
+    return [track_clip(clip, duration=DURATION, model=m)["following_time"] for m in models]
+
+
+def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from: str | None = None) -> Gait:
+    """Runs of ``evolve`` from seeds seed, seed+1, … until one follows for the whole duration.
+
+    ``start_from``: start from another bundled gait's fields (a faster walk from a slower one).
+    """
+    base = WALK_GAITS[name]
+    if start_from:
+        src = WALK_GAITS[start_from]
+        base = replace(src, forward=base.forward, lateral=base.lateral, yaw_rate=base.yaw_rate)
+    models = [tracking_model(f / 120.0) for f in (1.0, 1.03, 0.97)]
+    best_score, best = -1.0, base
+    for r in range(restarts):
+        score, g = evolve(name, base, models, iterations, seed + r)
+        if score > best_score:
+            best_score, best = score, g
+        if best_score >= DURATION:
+            break
+    print(f"{name}: following {following(best, models)} s with {best}", flush=True)
+    return best
+
+
+def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int = 16, mu: int = 4) -> tuple[float, Gait]:
+    """One seeded (mu, lambda)-ES run from ``base``: (its best worst-case following time, that gait)."""
+    rng = np.random.default_rng(seed)
+    start = [getattr(base, f) for f in FIELDS]
+    start[-1] = 0.05 * np.sign(base.forward) if base.abdomen_pitch is None else base.abdomen_pitch
+    mean, sigma = np.clip(np.array(start, float), LOW, HIGH), 0.25 * (HIGH - LOW)
+    weights = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
+    weights /= weights.sum()
+    best_score, best = min(following(gait_of(base, mean), models)), mean
+    t0 = time.perf_counter()
+    for it in range(iterations):
+        pop = np.clip(mean + sigma * rng.standard_normal((lam, len(FIELDS))), LOW, HIGH)
+        scores = np.array([min(following(gait_of(base, p), models)) for p in pop])
+        order = np.argsort(-scores)
+        if scores[order[0]] > best_score:
+            best_score, best = scores[order[0]], pop[order[0]]
+        mean = weights @ pop[order[:mu]]
+        sigma = sigma * 0.93
+        print(f"{name} seed {seed} generation {it}: best {best_score:.2f} s, this generation {scores[order[0]]:.2f} / "
+              f"median {np.median(scores):.2f} s ({time.perf_counter() - t0:.0f} s)", flush=True)
+        if best_score >= DURATION:
+            break
+    return best_score, gait_of(base, best)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="+", choices=sorted(WALK_GAITS))
+    ap.add_argument("--iterations", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--restarts", type=int, default=4, help="seeded runs tried until one follows for 4 s")
+    ap.add_argument("--start-from", choices=sorted(WALK_GAITS), help="start from this gait's fields")
+    args = ap.parse_args()
+    for name in args.names:
+        search(name, args.iterations, args.seed, args.restarts, args.start_from)
+
+
+if __name__ == "__main__":
+    main()
