@@ -165,8 +165,8 @@ class CarryCore:
         ix = self.idx
         self._fused_index = (ix.body, ix.body_linvel, ix.body_angvel, ix.fall_contact, ix.dof_qpos, ix.dof_qvel,
                              int(ix.object_body), ix.object_linvel, ix.object_angvel)
-        self._fused_pool = (self.pool.rest_height, self.pool.half_extents,
-                            np.stack([a.bbox_center for a in self.pool.assets]))
+        self._bbox_center = np.stack([a.bbox_center for a in self.pool.assets])  # (variants, 3), object frame
+        self._fused_pool = (self.pool.rest_height, self.pool.half_extents, self._bbox_center)
         self._fused_config = fused_terms.pack_config(config)
 
     # ------------------------------------------------------------------ resets
@@ -252,7 +252,7 @@ class CarryCore:
         center, half, hmat = pool.handle_center[v, h] * sc, pool.handle_half[v, h] * sc, pool.handle_mat[v, h]
         self._h_center[ids], self._h_half[ids], self._h_mat[ids] = center, half, hmat
         if self.cfg.whole_object_obs:  # the observed "handle box" is the object's whole bounding box
-            bbox_c = np.stack([a.bbox_center for a in pool.assets])[v] * sc
+            bbox_c = self._bbox_center[v] * sc
             bbox_e = pool.half_extents[v] * sc
             center, half = np.broadcast_to(bbox_c, center.shape), np.abs(np.swapaxes(hmat, -1, -2)) @ bbox_e[..., None]
             half = half[..., 0]
@@ -446,7 +446,7 @@ class CarryCore:
     def _nearest_face_point(self, k: "_Kinematics") -> np.ndarray:
         """(B, A, 3) the point of the object's footprint nearest each root, on the floor (no stand point)."""
         e = (self.pool.half_extents[k.variant] * k.scale[:, None])[:, None]  # (B, 1, 3)
-        c = (np.stack([a.bbox_center for a in self.pool.assets])[k.variant] * k.scale[:, None])[:, None]
+        c = (self._bbox_center[k.variant] * k.scale[:, None])[:, None]
         local = np.einsum("bji,baj->bai", k.obj_mat, k.root_pos - k.obj_pos[:, None]) - c  # root in the object frame
         nearest = np.clip(local, -e, e) + c
         world = k.obj_pos[:, None] + np.einsum("bij,baj->bai", k.obj_mat, nearest)

@@ -18,11 +18,12 @@ from numba import njit
 
 from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX
 from .observations import _ONE, _THREE, BOX_VERTEX_SIGNS
+from .rewards import MIN_FACE_SPEED, TASK_WEIGHTS
 
 # flag / parameter slots of the packed config (``pack_config``)
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS = range(7)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V) = range(8)
-MIN_FACE_SPEED = 0.1  # rewards.MIN_FACE_SPEED
+W_WALK, W_HELD, W_TARGET = TASK_WEIGHTS
 HANDS = np.array(HAND_INDEX, dtype=np.int64)
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -249,7 +250,7 @@ def carry_terms(worlds, xpos, xmat, xquat, sensor, qpos, qvel,
             face[a] = max(0.0, sigma * (c * vx + s * vy))
             terms[0, r, a] = r_walk
             terms[1, r, a] = r_held
-            rg[a] = 0.2 * r_walk + 0.4 * r_held
+            rg[a] = W_WALK * r_walk + W_HELD * r_held
             head = xpos[w, bodies[HEAD_INDEX], 2]
             hit = head < params[P_HEAD]
             for k in range(fall_contact.shape[1]):
@@ -271,7 +272,7 @@ def carry_terms(worlds, xpos, xmat, xquat, sensor, qpos, qvel,
             terms[2, r, a] = r_carry
             terms[3, r, a] = face[a]
             terms[4, r, a] = r_target
-            rg[a] += 0.4 * r_target
+            rg[a] += W_TARGET * r_target
             total += rg[a]
         for a in range(A):
             reward[r, a] = total / A if flags[F_SHARED] else rg[a]
