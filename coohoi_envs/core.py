@@ -9,7 +9,7 @@ functions of ``observations``, ``rewards`` and ``terminations`` — no per-world
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Optional
 
 import mujoco
@@ -480,7 +480,7 @@ class CarryCore:
             "arrays": {k: getattr(self, k).copy() for k in self._EPISODE_ARRAYS},
             "model": {f: v.copy() for f in sorted(mujoco.batch.MODEL_FIELDS)
                       if (v := self.batch.expanded(f)) is not None},
-            "draws": {} if self._draws is None else {k: v.copy() for k, v in self._draws.arrays().items()},
+            "draws": {} if self._draws is None else asdict(self._draws),  # copies the arrays
             "draw_next": np.array([self._draw_next]),
             "rng": self.rng.bit_generator.state,
             "noise_rng": self._noise_rng.bit_generator.state,

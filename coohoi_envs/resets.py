@@ -33,9 +33,6 @@ class EpisodeDraw:
         """A copy of the draws of ``rows`` (a slice or index array)."""
         return EpisodeDraw(**{f.name: getattr(self, f.name)[rows].copy() for f in fields(self)})
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
 
 def _uniform(rng: np.random.Generator, bounds: tuple[float, float], shape) -> np.ndarray:
     lo, hi = bounds
