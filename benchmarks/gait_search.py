@@ -7,10 +7,12 @@ seconds of open-loop PD tracking (``track_clip``: the clip's own joint targets, 
 unassisted) until the head drops below 1 m or the root strays 0.5 m from the clip's root. The
 speed (forward, lateral, yaw rate) stays the clip's; the timestep spread keeps the search off
 isolated lucky gaits; gaits failing the bundled clips' kinematic checks (stance feet sliding,
-floor penetration, joint limits) score 0. Prints each generation's best and the final parameters.
+floor penetration, joint limits) score 0. ``--ramp S`` also searches a gait initiation: the
+speed ramps up from a fraction of the clip's over at most S seconds (``Gait.ramp_time``,
+``ramp_from``). Prints each generation's best and the final parameters.
 
     python benchmarks/gait_search.py walk_forward side_step_left [--iterations 40] [--seed 0] [--restarts 4]
-        [--start-from walk_forward_slow]
+        [--start-from walk_forward_slow] [--ramp 1.0] [--sigma 0.15]
 """
 
 from __future__ import annotations
@@ -30,11 +32,20 @@ FIELDS = ("step_time", "double_support", "stance_width", "lift", "height", "bob"
           "arm_swing", "pelvis_pitch", "abdomen_pitch")
 LOW = np.array([0.30, 0.04, 0.05, 0.03, 0.70, 0.0, 0.0, -0.15, 0.0, -0.45, -0.3])
 HIGH = np.array([0.95, 0.35, 0.18, 0.12, 0.88, 0.03, 0.10, 0.10, 0.5, 0.3, 0.3])
+# --ramp also searches the gait initiation: the speed ramps up from a fraction of the clip's.
+RAMP_FIELDS = ("ramp_time", "ramp_from")
+
+
+def space(ramp: float) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """(field names, lower bounds, upper bounds) searched; ``ramp``: the longest speed ramp, s."""
+    if not ramp:
+        return FIELDS, LOW, HIGH
+    return FIELDS + RAMP_FIELDS, np.append(LOW, [0.0, 0.0]), np.append(HIGH, [ramp, 1.0])
 DURATION = 4.0
 
 
-def gait_of(base: Gait, x: np.ndarray) -> Gait:
-    kw = {f: round(float(v), 3) for f, v in zip(FIELDS, x)}
+def gait_of(base: Gait, x: np.ndarray, fields: tuple[str, ...] = FIELDS) -> Gait:
+    kw = {f: round(float(v), 3) for f, v in zip(fields, x)}
     kw["double_support"] = min(kw["double_support"], round(kw["step_time"] - 0.15, 3))  # a swing phase remains
     return replace(base, **kw)
 
@@ -59,7 +70,8 @@ def following(g: Gait, models) -> list[float]:
     return [track_clip(clip, duration=DURATION, model=m)["following_time"] for m in models]
 
 
-def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from: str | None = None) -> Gait:
+def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from: str | None = None,
+           ramp: float = 0.0, sigma: float = 0.25) -> Gait:
     """Runs of ``evolve`` from seeds seed, seed+1, … until one follows for the whole duration.
 
     ``start_from``: start from another bundled gait's fields (a faster walk from a slower one).
@@ -71,7 +83,7 @@ def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from:
     models = [tracking_model(f / 120.0) for f in (1.0, 1.03, 0.97)]
     best_score, best = -1.0, base
     for r in range(restarts):
-        score, g = evolve(name, base, models, iterations, seed + r)
+        score, g = evolve(name, base, models, iterations, seed + r, ramp=ramp, sigma=sigma)
         if score > best_score:
             best_score, best = score, g
         if best_score >= DURATION:
@@ -80,19 +92,23 @@ def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from:
     return best
 
 
-def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int = 16, mu: int = 4) -> tuple[float, Gait]:
-    """One seeded (mu, lambda)-ES run from ``base``: (its best worst-case following time, that gait)."""
+def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int = 16, mu: int = 4,
+           ramp: float = 0.0, sigma: float = 0.25) -> tuple[float, Gait]:
+    """One seeded (mu, lambda)-ES run from ``base``, initial step ``sigma`` × the search range:
+    (its best worst-case following time, that gait)."""
+    fields, low, high = space(ramp)
     rng = np.random.default_rng(seed)
-    start = [getattr(base, f) for f in FIELDS]
-    start[-1] = 0.05 * np.sign(base.forward) if base.abdomen_pitch is None else base.abdomen_pitch
-    mean, sigma = np.clip(np.array(start, float), LOW, HIGH), 0.25 * (HIGH - LOW)
+    start = [getattr(base, f) for f in fields]
+    if base.abdomen_pitch is None:
+        start[fields.index("abdomen_pitch")] = 0.05 * np.sign(base.forward)
+    mean, sigma = np.clip(np.array(start, float), low, high), sigma * (high - low)
     weights = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
     weights /= weights.sum()
-    best_score, best = min(following(gait_of(base, mean), models)), mean
+    best_score, best = min(following(gait_of(base, mean, fields), models)), mean
     t0 = time.perf_counter()
     for it in range(iterations):
-        pop = np.clip(mean + sigma * rng.standard_normal((lam, len(FIELDS))), LOW, HIGH)
-        scores = np.array([min(following(gait_of(base, p), models)) for p in pop])
+        pop = np.clip(mean + sigma * rng.standard_normal((lam, len(fields))), low, high)
+        scores = np.array([min(following(gait_of(base, p, fields), models)) for p in pop])
         order = np.argsort(-scores)
         if scores[order[0]] > best_score:
             best_score, best = scores[order[0]], pop[order[0]]
@@ -102,7 +118,7 @@ def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int =
               f"median {np.median(scores):.2f} s ({time.perf_counter() - t0:.0f} s)", flush=True)
         if best_score >= DURATION:
             break
-    return best_score, gait_of(base, best)
+    return best_score, gait_of(base, best, fields)
 
 
 def main() -> None:
@@ -112,9 +128,12 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--restarts", type=int, default=4, help="seeded runs tried until one follows for 4 s")
     ap.add_argument("--start-from", choices=sorted(WALK_GAITS), help="start from this gait's fields")
+    ap.add_argument("--ramp", type=float, default=0.0, metavar="SECONDS",
+                    help="also search a speed ramp at the clip's start, at most this long")
+    ap.add_argument("--sigma", type=float, default=0.25, help="initial ES step, fraction of each range")
     args = ap.parse_args()
     for name in args.names:
-        search(name, args.iterations, args.seed, args.restarts, args.start_from)
+        search(name, args.iterations, args.seed, args.restarts, args.start_from, args.ramp, args.sigma)
 
 
 if __name__ == "__main__":

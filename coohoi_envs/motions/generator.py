@@ -49,6 +49,18 @@ class Gait:
     foot_back: float = 0.045  # footprints this far behind the root line: COM over the foot centre
     pelvis_pitch: float = 0.0  # rad, + = forward lean of the pelvis
     abdomen_pitch: float | None = None  # rad; None: 0.05 in the walking direction
+    ramp_time: float = 0.0  # s to reach full speed from ``ramp_from`` × it (gait initiation); 0: steady
+    ramp_from: float = 1.0  # speed fraction at and before t = 0
+
+
+def _progress(g: Gait, t: np.ndarray) -> np.ndarray:
+    """Time-equivalent progress along the steady path: the speed ramps from ``ramp_from`` × to
+    full over ``ramp_time`` with a quintic smoothstep (so its integral is closed form)."""
+    if g.ramp_time <= 0:
+        return t
+    x = np.clip(t / g.ramp_time, 0.0, 1.0)
+    ramped = g.ramp_time * (2.5 * x**4 - 3 * x**5 + x**6) + np.maximum(t - g.ramp_time, 0.0)
+    return np.where(t < 0, g.ramp_from * t, g.ramp_from * t + (1 - g.ramp_from) * ramped)
 
 
 def _rot(axis: str, angles: np.ndarray) -> Rotation:
@@ -62,7 +74,8 @@ def _smooth(x: np.ndarray) -> np.ndarray:
 
 
 def _root_path(g: Gait, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Root xy (T, 2) and yaw (T,) of the steady motion, defined for any t (also t < 0)."""
+    """Root xy (T, 2) and yaw (T,) of the motion, defined for any t (also t < 0)."""
+    t = _progress(g, t)
     yaw = g.yaw_rate * t
     if abs(g.yaw_rate) < 1e-9:
         xy = np.stack((g.forward * t, g.lateral * t), axis=1)

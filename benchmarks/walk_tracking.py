@@ -1,0 +1,54 @@
+"""PD-tracking figures of the bundled walk clips (docs/motions.md's table; issue 5).
+
+Per walk: upright and following time over 4 s of open-loop PD tracking (``track_clip``), the
+root's distance from the clip's at 3 s, following time at timesteps ×0.94 / 0.97 / 1.03 / 1.06
+of 1/120 s, and how many of 16 *neighbour* gaits (every searched ``Gait`` field moved by
+N(0, 1) × 2 % of its search range in benchmarks/gait_search.py, seed 0) follow for ≥ 3 s.
+
+    python benchmarks/walk_tracking.py [walk_forward_fast ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import numpy as np
+from gait_search import following, gait_of, space
+
+from coohoi_envs.motions import BUNDLED_DIR, MotionClip
+from coohoi_envs.motions.generator import WALK_GAITS
+from coohoi_envs.motions.tracking import track_clip, tracking_model
+
+DURATION = 4.0
+SCALES = (0.94, 0.97, 1.03, 1.06)
+
+
+def neighbours_following(name: str, n: int = 16, jitter: float = 0.02, seed: int = 0) -> int:
+    g = WALK_GAITS[name]
+    flds, low, high = space(max(1.0, g.ramp_time) if g.ramp_time > 0 else 0.0)
+    x = np.array([getattr(g, f) if getattr(g, f) is not None else 0.05 * np.sign(g.forward) for f in flds])
+    rng = np.random.default_rng(seed)
+    model = [tracking_model()]
+    hits = 0
+    for _ in range(n):
+        p = np.clip(x + jitter * (high - low) * rng.standard_normal(len(flds)), low, high)
+        hits += following(gait_of(g, p, flds), model)[0] >= 3.0
+    return hits
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="*", default=list(WALK_GAITS), choices=sorted(WALK_GAITS))
+    args = ap.parse_args()
+    print("| clip | upright (s) | following (s) | root error at 3 s (m) | following, timestep "
+          + " / ".join(f"×{s}" for s in SCALES) + " (s) | neighbours following ≥ 3 s |")
+    for name in args.names:
+        clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
+        r = track_clip(clip, duration=DURATION, model=tracking_model())
+        at3 = r["root_xy_error"][int(round(3.0 * 120)) - 1]
+        scaled = [track_clip(clip, duration=DURATION, model=tracking_model(s / 120))["following_time"] for s in SCALES]
+        print(f"| {name} | {r['upright_time']:.2f} | {r['following_time']:.2f} | {at3:.2f} | "
+              + " / ".join(f"{s:.2f}" for s in scaled) + f" | {neighbours_following(name)}/16 |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
