@@ -9,10 +9,10 @@ speed (forward, lateral, yaw rate) stays the clip's; the timestep spread keeps t
 isolated lucky gaits; gaits failing the bundled clips' kinematic checks (stance feet sliding,
 floor penetration, joint limits) score 0. ``--ramp S`` also searches a gait initiation: the
 speed ramps up from a fraction of the clip's over at most S seconds (``Gait.ramp_time``,
-``ramp_from``). Prints each generation's best and the final parameters.
+``ramp_from``); ``--neighbours K`` also scores K jittered neighbour gaits (see ``evolve``). Prints each generation's best and the final parameters.
 
     python benchmarks/gait_search.py walk_forward side_step_left [--iterations 40] [--seed 0] [--restarts 4]
-        [--start-from walk_forward_slow] [--ramp 1.0] [--sigma 0.15]
+        [--start-from walk_forward_slow] [--ramp 1.0] [--sigma 0.15] [--neighbours 5]
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def following(g: Gait, models) -> list[float]:
 
 
 def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from: str | None = None,
-           ramp: float = 0.0, sigma: float = 0.25) -> Gait:
+           ramp: float = 0.0, sigma: float = 0.25, neighbours: int = 0) -> Gait:
     """Runs of ``evolve`` from seeds seed, seed+1, … until one follows for the whole duration.
 
     ``start_from``: start from another bundled gait's fields (a faster walk from a slower one).
@@ -83,7 +83,7 @@ def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from:
     models = [tracking_model(f / 120.0) for f in (1.0, 1.03, 0.97)]
     best_score, best = -1.0, base
     for r in range(restarts):
-        score, g = evolve(name, base, models, iterations, seed + r, ramp=ramp, sigma=sigma)
+        score, g = evolve(name, base, models, iterations, seed + r, ramp=ramp, sigma=sigma, neighbours=neighbours)
         if score > best_score:
             best_score, best = score, g
         if best_score >= DURATION:
@@ -93,22 +93,34 @@ def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from:
 
 
 def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int = 16, mu: int = 4,
-           ramp: float = 0.0, sigma: float = 0.25) -> tuple[float, Gait]:
+           ramp: float = 0.0, sigma: float = 0.25, neighbours: int = 0) -> tuple[float, Gait]:
     """One seeded (mu, lambda)-ES run from ``base``, initial step ``sigma`` × the search range:
-    (its best worst-case following time, that gait)."""
+    (its best score, that gait). The score is the worst following time over ``models``; with
+    ``neighbours`` > 0, the smaller of that and the mean following time (first model) of that many
+    neighbour gaits, each field moved by N(0, 1) × 2 % of its range (offsets fixed for the run),
+    so that the search climbs into a region rather than onto an isolated point."""
     fields, low, high = space(ramp)
     rng = np.random.default_rng(seed)
+    offsets = 0.02 * (high - low) * rng.standard_normal((neighbours, len(fields)))
+
+    def score(x: np.ndarray) -> float:
+        worst = min(following(gait_of(base, x, fields), models))
+        if not neighbours or worst == 0.0:
+            return worst
+        near = [following(gait_of(base, np.clip(x + o, low, high), fields), models[:1])[0] for o in offsets]
+        return min(worst, float(np.mean(near)))
+
     start = [getattr(base, f) for f in fields]
     if base.abdomen_pitch is None:
         start[fields.index("abdomen_pitch")] = 0.05 * np.sign(base.forward)
     mean, sigma = np.clip(np.array(start, float), low, high), sigma * (high - low)
     weights = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
     weights /= weights.sum()
-    best_score, best = min(following(gait_of(base, mean, fields), models)), mean
+    best_score, best = score(mean), mean
     t0 = time.perf_counter()
     for it in range(iterations):
         pop = np.clip(mean + sigma * rng.standard_normal((lam, len(fields))), low, high)
-        scores = np.array([min(following(gait_of(base, p, fields), models)) for p in pop])
+        scores = np.array([score(p) for p in pop])
         order = np.argsort(-scores)
         if scores[order[0]] > best_score:
             best_score, best = scores[order[0]], pop[order[0]]
@@ -131,9 +143,10 @@ def main() -> None:
     ap.add_argument("--ramp", type=float, default=0.0, metavar="SECONDS",
                     help="also search a speed ramp at the clip's start, at most this long")
     ap.add_argument("--sigma", type=float, default=0.25, help="initial ES step, fraction of each range")
+    ap.add_argument("--neighbours", type=int, default=0, help="also score this many jittered neighbour gaits")
     args = ap.parse_args()
     for name in args.names:
-        search(name, args.iterations, args.seed, args.restarts, args.start_from, args.ramp, args.sigma)
+        search(name, args.iterations, args.seed, args.restarts, args.start_from, args.ramp, args.sigma, args.neighbours)
 
 
 if __name__ == "__main__":

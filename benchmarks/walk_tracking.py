@@ -37,11 +37,14 @@ def neighbours_following(name: str, n: int = 16, jitter: float = 0.02, seed: int
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("names", nargs="*", default=list(WALK_GAITS), choices=sorted(WALK_GAITS))
+    ap.add_argument("names", nargs="*", help=f"walk clips (default: all of {', '.join(WALK_GAITS)})")
     args = ap.parse_args()
+    unknown = set(args.names) - set(WALK_GAITS)
+    if unknown:  # argparse's choices= refuses an empty nargs="*" list on Python 3.11
+        ap.error(f"unknown walk clip(s) {sorted(unknown)}; choose from {sorted(WALK_GAITS)}")
     print("| clip | upright (s) | following (s) | root error at 3 s (m) | following, timestep "
           + " / ".join(f"×{s}" for s in SCALES) + " (s) | neighbours following ≥ 3 s |")
-    for name in args.names:
+    for name in args.names or list(WALK_GAITS):
         clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
         r = track_clip(clip, duration=DURATION, model=tracking_model())
         at3 = r["root_xy_error"][int(round(3.0 * 120)) - 1]

@@ -5,7 +5,7 @@ import pytest
 
 from coohoi_envs.humanoid import BODY_NAMES, FOOT_INDEX, HAND_INDEX, action_map
 from coohoi_envs.motions import BUNDLED_DIR, DEFAULT_MOTION_SET, MotionClip, load_motion_set
-from coohoi_envs.motions.generator import HAND_RADIUS, build
+from coohoi_envs.motions.generator import HAND_RADIUS, WALK_GAITS, build
 from coohoi_envs.motions.kinematics import forward_kinematics
 from coohoi_envs.motions.tracking import track_clip, tracking_model
 from coohoi_envs.rotations import quat_rotate_inv
@@ -78,14 +78,8 @@ def test_hands_on_box_faces(clip_fk):
 # Open-loop PD tracking (the clip's own joint targets, root unassisted, SPEC §8): the walk gaits'
 # parameters were searched for this (benchmarks/gait_search.py, docs/motions.md). Upright is
 # not enough: a gait that steps in place while the clip walks away would pass it, so the root
-# must also stay within 0.5 m of the clip's. The 1 m/s walk is the one the search has not solved
-# (best 1.7 s, docs/motions.md): strict, so a clip that starts to pass fails until this is removed.
-UNSOLVED = {"walk_forward_fast"}
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
-    reason="1 m/s: no searched gait followed by open-loop PD for 3 s yet", strict=True)) if n in UNSOLVED else n
-    for n in WALKS])
+# must also stay within 0.5 m of the clip's.
+@pytest.mark.parametrize("name", WALKS)
 def test_walk_pd_tracking_stays_upright_and_follows(name):
     clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
     assert clip.duration >= 3.0
@@ -95,3 +89,13 @@ def test_walk_pd_tracking_stays_upright_and_follows(name):
                                         f"after {r['following_time']:.2f} s")
     travelled = np.linalg.norm(clip.root_pos[int(3.0 * clip.fps), :2] - clip.root_pos[0, :2])
     assert travelled > 0.5 or "turn" in clip.tags  # following means walking somewhere (turns turn on the spot)
+
+
+@pytest.mark.parametrize("name", [n for n, g in WALK_GAITS.items() if not g.yaw_rate])
+def test_straight_walks_end_at_their_speed(name):
+    """A ramped start (gait initiation) still has to reach the clip's speed: its last second
+    covers speed × 1 s, up to the sway's lateral swing."""
+    clip, g = MotionClip.load(BUNDLED_DIR / f"{name}.npz"), WALK_GAITS[name]
+    last = int(clip.fps)
+    covered = np.linalg.norm(clip.root_pos[-1, :2] - clip.root_pos[-1 - last, :2])
+    assert covered == pytest.approx(np.hypot(g.forward, g.lateral), abs=2 * g.sway + 1e-3)

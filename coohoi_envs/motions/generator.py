@@ -258,7 +258,7 @@ def pickup_clip(name: str = "pick_up", duration: float = 4.0) -> MotionClip:
 WALK_GAITS = {
     "walk_forward_slow": Gait(forward=0.6, step_time=0.796, double_support=0.057, stance_width=0.096, lift=0.099, height=0.858, bob=0.017, sway=0.096, arm_swing=0.207, foot_back=0.092, pelvis_pitch=0.17, abdomen_pitch=-0.141),
     "walk_forward": Gait(forward=0.8, step_time=0.534, double_support=0.049, stance_width=0.087, lift=0.107, height=0.809, bob=0.029, sway=0.047, arm_swing=0.204, foot_back=0.088, pelvis_pitch=0.199, abdomen_pitch=-0.216),
-    "walk_forward_fast": Gait(forward=1.0, step_time=0.4, height=0.78, lift=0.09),
+    "walk_forward_fast": Gait(forward=1.0, step_time=0.553, double_support=0.046, stance_width=0.095, lift=0.113, height=0.82, bob=0.029, sway=0.048, arm_swing=0.493, foot_back=0.074, pelvis_pitch=0.3, abdomen_pitch=-0.242, ramp_time=1.0, ramp_from=0.461),
     "walk_backward": Gait(forward=-0.6, step_time=0.506, double_support=0.084, stance_width=0.086, lift=0.093, height=0.846, bob=0.029, sway=0.032, arm_swing=0.244, foot_back=-0.112, pelvis_pitch=0.153, abdomen_pitch=0.243),
     "side_step_left": Gait(forward=0.0, lateral=0.25, step_time=0.456, double_support=0.15, stance_width=0.125, lift=0.064, height=0.812, bob=0.02, sway=0.016, arm_swing=0.351, foot_back=-0.025, pelvis_pitch=0.111, abdomen_pitch=0.243),
     "side_step_right": Gait(forward=0.0, lateral=-0.25, step_time=0.443, double_support=0.159, stance_width=0.152, lift=0.084, height=0.818, bob=0.028, sway=0.03, arm_swing=0.246, foot_back=-0.018, pelvis_pitch=0.181, abdomen_pitch=-0.134),
