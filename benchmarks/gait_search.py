@@ -12,12 +12,14 @@ speed ramps up from a fraction of the clip's over at most S seconds (``Gait.ramp
 ``ramp_from``); ``--neighbours K`` also scores K jittered neighbour gaits (see ``evolve``). Prints each generation's best and the final parameters.
 
     python benchmarks/gait_search.py walk_forward side_step_left [--iterations 40] [--seed 0] [--restarts 4]
-        [--start-from walk_forward_slow] [--ramp 1.0] [--sigma 0.15] [--neighbours 5]
+        [--start-from walk_forward_slow] [--start JSON] [--ramp 1.6 1.3 1.0] [--sigma 0.15]
+        [--neighbours 5] [--good-enough 3.3]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from dataclasses import replace
 
@@ -70,26 +72,29 @@ def following(g: Gait, models) -> list[float]:
     return [track_clip(clip, duration=DURATION, model=m)["following_time"] for m in models]
 
 
-def search(name: str, iterations: int, seed: int, restarts: int = 1, start_from: str | None = None,
-           ramp: float = 0.0, sigma: float = 0.25, neighbours: int = 0) -> Gait:
-    """Runs of ``evolve`` from seeds seed, seed+1, … until one follows for the whole duration.
-
-    ``start_from``: start from another bundled gait's fields (a faster walk from a slower one).
-    """
+def start_gait(name: str, start_from: str | None = None, start: dict | None = None) -> Gait:
+    """The search's first mean: the named walk's gait, or ``start_from``'s fields at its speed (a
+    faster walk from a slower one), with the fields in ``start`` set on top."""
     base = WALK_GAITS[name]
     if start_from:
         src = WALK_GAITS[start_from]
         base = replace(src, forward=base.forward, lateral=base.lateral, yaw_rate=base.yaw_rate)
-    models = [tracking_model(f / 120.0) for f in (1.0, 1.03, 0.97)]
+    return replace(base, **(start or {}))
+
+
+def search(name: str, base: Gait, models, iterations: int, seed: int, restarts: int = 1, ramp: float = 0.0,
+           sigma: float = 0.25, neighbours: int = 0, good_enough: float = DURATION) -> tuple[float, Gait]:
+    """Runs of ``evolve`` from seeds seed, seed+1, … until one scores ``good_enough``: the best
+    (score, gait)."""
     best_score, best = -1.0, base
     for r in range(restarts):
         score, g = evolve(name, base, models, iterations, seed + r, ramp=ramp, sigma=sigma, neighbours=neighbours)
+        print(f"{name} seed {seed + r}: score {score:.2f} with {g}", flush=True)
         if score > best_score:
             best_score, best = score, g
-        if best_score >= DURATION:
+        if best_score >= good_enough:
             break
-    print(f"{name}: following {following(best, models)} s with {best}", flush=True)
-    return best
+    return best_score, best
 
 
 def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int = 16, mu: int = 4,
@@ -138,15 +143,25 @@ def main() -> None:
     ap.add_argument("names", nargs="+", choices=sorted(WALK_GAITS))
     ap.add_argument("--iterations", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--restarts", type=int, default=4, help="seeded runs tried until one follows for 4 s")
+    ap.add_argument("--restarts", type=int, default=4, help="seeded runs tried until one scores --good-enough")
+    ap.add_argument("--good-enough", type=float, default=DURATION, help="stop restarting at this score, s")
     ap.add_argument("--start-from", choices=sorted(WALK_GAITS), help="start from this gait's fields")
-    ap.add_argument("--ramp", type=float, default=0.0, metavar="SECONDS",
-                    help="also search a speed ramp at the clip's start, at most this long")
+    ap.add_argument("--start", type=json.loads, default=None, metavar="JSON",
+                    help='Gait fields to start from, e.g. \'{"step_time": 0.5, "ramp_time": 1.9}\'')
+    ap.add_argument("--ramp", type=float, nargs="+", default=[0.0], metavar="SECONDS",
+                    help="also search a speed ramp at the clip's start, at most this long; several values "
+                         "run one after another, each from the last one's result (a continuation)")
     ap.add_argument("--sigma", type=float, default=0.25, help="initial ES step, fraction of each range")
     ap.add_argument("--neighbours", type=int, default=0, help="also score this many jittered neighbour gaits")
     args = ap.parse_args()
+    models = [tracking_model(f / 120.0) for f in (1.0, 1.03, 0.97)]
     for name in args.names:
-        search(name, args.iterations, args.seed, args.restarts, args.start_from, args.ramp, args.sigma, args.neighbours)
+        g = start_gait(name, args.start_from, args.start)
+        for cap in args.ramp:
+            score, g = search(name, g, models, args.iterations, args.seed, args.restarts, cap, args.sigma,
+                              args.neighbours, args.good_enough)
+            print(f"{name} (ramp <= {cap} s): score {score:.2f}, following {following(g, models)} s with {g}",
+                  flush=True)
 
 
 if __name__ == "__main__":
