@@ -69,29 +69,20 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _budget_reached(run_dir: Path, frames: int) -> Optional[bool]:
-    """None: no checkpoint; True/False: the checkpoint has reached ``frames``."""
-    from .common.checkpoint import CHECKPOINT_NAME, load_checkpoint
-
-    ckpt = run_dir / CHECKPOINT_NAME
-    if not ckpt.exists():
-        return None
-    return int(load_checkpoint(ckpt)["frames"]) >= frames
-
-
 def _run_stage(label: str, run_dir: Path, frames: int, config_cls, trainer_cls, new_config: Callable[[], Any],
                describe: Callable[[Any], str], progress: bool) -> Path:
     """Train ``run_dir`` to ``frames``: skip it if its checkpoint got there, resume it (with its own
     config) if it stopped earlier, else start it from ``new_config()``."""
-    from .common.checkpoint import load_checkpoint
+    from .common.checkpoint import CHECKPOINT_NAME, load_checkpoint
 
-    state = _budget_reached(run_dir, frames)
-    if state is True:
+    path = run_dir / CHECKPOINT_NAME
+    ckpt = load_checkpoint(path) if path.exists() else None  # read once: frames and config
+    if ckpt is not None and int(ckpt["frames"]) >= frames:
         print(f"[reproduce] {label}: {run_dir} already trained, skipping")
         return run_dir
-    cfg = config_cls.from_dict(load_checkpoint(run_dir)["config"]) if state is False else new_config()
+    cfg = config_cls.from_dict(ckpt["config"]) if ckpt is not None else new_config()
     print(f"[reproduce] {label}: {describe(cfg)} -> {run_dir}")
-    tr = trainer_cls(cfg, run_dir, resume=state is False)
+    tr = trainer_cls(cfg, run_dir, resume=ckpt is not None)
     tr.train(progress=progress)
     tr.close()
     return run_dir
