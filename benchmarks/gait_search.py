@@ -9,7 +9,8 @@ speed (forward, lateral, yaw rate) stays the clip's; the timestep spread keeps t
 isolated lucky gaits; gaits failing the bundled clips' kinematic checks (stance feet sliding,
 floor penetration, joint limits) score 0. ``--ramp S`` also searches a gait initiation: the
 speed ramps up from a fraction of the clip's over at most S seconds (``Gait.ramp_time``,
-``ramp_from``); ``--neighbours K`` also scores K jittered neighbour gaits (see ``evolve``). Prints each generation's best and the final parameters.
+``ramp_from``); ``--neighbours K`` also scores K jittered neighbour gaits (see ``evolve``).
+Prints each generation's best and the final parameters.
 
     python benchmarks/gait_search.py walk_forward side_step_left [--iterations 40] [--seed 0] [--restarts 4]
         [--start-from walk_forward_slow] [--start JSON] [--ramp 1.6 1.3 1.0] [--sigma 0.15]
@@ -36,6 +37,8 @@ LOW = np.array([0.30, 0.04, 0.05, 0.03, 0.70, 0.0, 0.0, -0.15, 0.0, -0.45, -0.3]
 HIGH = np.array([0.95, 0.35, 0.18, 0.12, 0.88, 0.03, 0.10, 0.10, 0.5, 0.3, 0.3])
 # --ramp also searches the gait initiation: the speed ramps up from a fraction of the clip's.
 RAMP_FIELDS = ("ramp_time", "ramp_from")
+DURATION = 4.0
+NEIGHBOUR_JITTER = 0.02  # a neighbour gait: every field moved by N(0, 1) × this × its range
 
 
 def space(ramp: float) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
@@ -43,7 +46,16 @@ def space(ramp: float) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     if not ramp:
         return FIELDS, LOW, HIGH
     return FIELDS + RAMP_FIELDS, np.append(LOW, [0.0, 0.0]), np.append(HIGH, [ramp, 1.0])
-DURATION = 4.0
+
+
+def gait_vector(g: Gait, fields: tuple[str, ...]) -> np.ndarray:
+    """The searched fields of ``g`` as a vector (the abdomen pitch as the generator uses it)."""
+    return np.array([g.abdomen if f == "abdomen_pitch" else getattr(g, f) for f in fields], float)
+
+
+def neighbour_offsets(rng: np.random.Generator, n: int, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """(n, fields) offsets to add to a gait vector (then clip to [low, high]) for n neighbours."""
+    return NEIGHBOUR_JITTER * (high - low) * rng.standard_normal((n, len(low)))
 
 
 def gait_of(base: Gait, x: np.ndarray, fields: tuple[str, ...] = FIELDS) -> Gait:
@@ -102,11 +114,11 @@ def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int =
     """One seeded (mu, lambda)-ES run from ``base``, initial step ``sigma`` × the search range:
     (its best score, that gait). The score is the worst following time over ``models``; with
     ``neighbours`` > 0, the smaller of that and the mean following time (first model) of that many
-    neighbour gaits, each field moved by N(0, 1) × 2 % of its range (offsets fixed for the run),
-    so that the search climbs into a region rather than onto an isolated point."""
+    neighbour gaits (``neighbour_offsets``, fixed for the run), so that the search climbs into a
+    region rather than onto an isolated point."""
     fields, low, high = space(ramp)
     rng = np.random.default_rng(seed)
-    offsets = 0.02 * (high - low) * rng.standard_normal((neighbours, len(fields)))
+    offsets = neighbour_offsets(rng, neighbours, low, high)
 
     def score(x: np.ndarray) -> float:
         worst = min(following(gait_of(base, x, fields), models))
@@ -115,10 +127,7 @@ def evolve(name: str, base: Gait, models, iterations: int, seed: int, lam: int =
         near = [following(gait_of(base, np.clip(x + o, low, high), fields), models[:1])[0] for o in offsets]
         return min(worst, float(np.mean(near)))
 
-    start = [getattr(base, f) for f in fields]
-    if base.abdomen_pitch is None:
-        start[fields.index("abdomen_pitch")] = 0.05 * np.sign(base.forward)
-    mean, sigma = np.clip(np.array(start, float), low, high), sigma * (high - low)
+    mean, sigma = np.clip(gait_vector(base, fields), low, high), sigma * (high - low)
     weights = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
     weights /= weights.sum()
     best_score, best = score(mean), mean

@@ -11,28 +11,25 @@ N(0, 1) × 2 % of its search range in benchmarks/gait_search.py, seed 0) follow 
 from __future__ import annotations
 
 import argparse
+
 import numpy as np
-from gait_search import following, gait_of, space
 
 from coohoi_envs.motions import BUNDLED_DIR, MotionClip
 from coohoi_envs.motions.generator import WALK_GAITS
 from coohoi_envs.motions.tracking import track_clip, tracking_model
+from gait_search import DURATION, following, gait_of, gait_vector, neighbour_offsets, space
 
-DURATION = 4.0
 SCALES = (0.94, 0.97, 1.03, 1.06)
 
 
-def neighbours_following(name: str, n: int = 16, jitter: float = 0.02, seed: int = 0) -> int:
+def neighbours_following(name: str, n: int = 16, seed: int = 0) -> int:
+    """How many of ``n`` neighbour gaits of the bundled walk follow for ≥ 3 s (nominal timestep)."""
     g = WALK_GAITS[name]
     flds, low, high = space(max(1.0, g.ramp_time) if g.ramp_time > 0 else 0.0)
-    x = np.array([getattr(g, f) if getattr(g, f) is not None else 0.05 * np.sign(g.forward) for f in flds])
-    rng = np.random.default_rng(seed)
+    x = gait_vector(g, flds)
     model = [tracking_model()]
-    hits = 0
-    for _ in range(n):
-        p = np.clip(x + jitter * (high - low) * rng.standard_normal(len(flds)), low, high)
-        hits += following(gait_of(g, p, flds), model)[0] >= 3.0
-    return hits
+    return sum(following(gait_of(g, np.clip(x + o, low, high), flds), model)[0] >= 3.0
+               for o in neighbour_offsets(np.random.default_rng(seed), n, low, high))
 
 
 def main() -> None:
@@ -46,8 +43,9 @@ def main() -> None:
           + " / ".join(f"×{s}" for s in SCALES) + " (s) | neighbours following ≥ 3 s |")
     for name in args.names or list(WALK_GAITS):
         clip = MotionClip.load(BUNDLED_DIR / f"{name}.npz")
-        r = track_clip(clip, duration=DURATION, model=tracking_model())
-        at3 = r["root_xy_error"][int(round(3.0 * 120)) - 1]
+        model = tracking_model()
+        r = track_clip(clip, duration=DURATION, model=model)
+        at3 = r["root_xy_error"][int(round(3.0 / model.opt.timestep)) - 1]
         scaled = [track_clip(clip, duration=DURATION, model=tracking_model(s / 120))["following_time"] for s in SCALES]
         print(f"| {name} | {r['upright_time']:.2f} | {r['following_time']:.2f} | {at3:.2f} | "
               + " / ".join(f"{s:.2f}" for s in scaled) + f" | {neighbours_following(name)}/16 |", flush=True)

@@ -52,6 +52,11 @@ class Gait:
     ramp_time: float = 0.0  # s to reach full speed from ``ramp_from`` × it (gait initiation); 0: steady
     ramp_from: float = 1.0  # speed fraction at and before t = 0
 
+    @property
+    def abdomen(self) -> float:
+        """The abdomen pitch used: ``abdomen_pitch``, or 0.05 rad in the walking direction."""
+        return 0.05 * float(np.sign(self.forward)) if self.abdomen_pitch is None else self.abdomen_pitch
+
 
 def _progress(g: Gait, t: np.ndarray) -> np.ndarray:
     """Time-equivalent progress along the steady path: the speed ramps from ``ramp_from`` × to
@@ -177,9 +182,8 @@ def _gait_frames(g: Gait, t: np.ndarray) -> Frames:
     xy = xy - side * (g.sway * phase)[:, None]
     z = g.height + g.bob * np.cos(2 * np.pi * (t - 0.5 * swing - g.step_time) / g.step_time)
     root = np.concatenate((xy, z[:, None]), axis=1)
-    abdomen = 0.05 * np.sign(g.forward) if g.abdomen_pitch is None else g.abdomen_pitch
     return Frames(root, yaw, feet, pelvis_pitch=g.pelvis_pitch, arm_phase=phase, arm_swing=g.arm_swing,
-                  abdomen_pitch=abdomen)
+                  abdomen_pitch=g.abdomen)
 
 
 def _clip(name: str, f: Frames, tags: tuple[str, ...], box: tuple[np.ndarray, np.ndarray] | None = None) -> MotionClip:
