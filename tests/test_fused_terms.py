@@ -69,9 +69,14 @@ def test_compiled_terms_equal_the_numpy_terms(name):
 
 def test_fallen_branch_and_grace_period():
     core = CarryCore(CarryConfig(), num_worlds=4, seed=1)
-    _stir(core, steps=40)
+    _stir(core, steps=10)
+    r = core.idx.root_qpos[0]
+    core._qpos[0, r : r + 7] = [0.0, 0.0, -0.4, 1.0, 0.0, 0.0, 0.0]  # upright, sunk: head below 0.3 m
+    core.steps[0] = core.cfg.termination_grace_steps
+    core.batch.forward()
     res = core.compute()
-    assert (res.reason == 1).any() or res.terminated.sum() == 0
+    assert res.terminated[0] and res.reason[0] == 1  # fallen
+    _assert_same(core)
     core.steps[:] = 0  # inside the grace period: nothing terminates
     assert not core.compute().terminated.any()
     _assert_same(core)
