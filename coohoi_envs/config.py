@@ -78,6 +78,9 @@ class CarryConfig:
     # Changeable between resets with CarryCore.set_start_mix (a curriculum).
     start_mix: Optional[Mapping[str, float]] = None
     reference_velocity_scale: float = 0.5  # reference starts: clip velocities × this (1 = the clip's)
+    # holding starts: the target at this fraction of its drawn offset from the box (a carry curriculum
+    # starts near the box and widens; 1 = the drawn distance). Changeable with set_holding_target_scale.
+    holding_target_scale: float = 1.0
     motion_set: Any = None  # reference starts: motion-set file, a MotionLibrary, or None (the bundled mix)
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
     # SPEC §5 reward: r_G = (w·(r_walk, r_held, r_lift, r_carry) + face_weight r_face) / sum of weights
@@ -153,6 +156,7 @@ class CarryConfig:
         v = self.reference_velocity_scale
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ValueError(f"reference_velocity_scale must be a finite number >= 0, got {v!r}")
+        check_holding_target_scale(self.holding_target_scale)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "near_radius"):
             v = getattr(self, name)
@@ -198,6 +202,13 @@ def _init_mix(cfg: CarryConfig) -> dict[str, float]:
     if cfg.init == "reference":
         return {"reference": 1.0}
     return {"default": 1.0 - cfg.reference_prob, "reference": cfg.reference_prob}
+
+
+def check_holding_target_scale(scale: Any) -> float:
+    """``scale`` as a float in (0, 1], or a ValueError naming it."""
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
+        raise ValueError(f"holding_target_scale must be a number in (0, 1], got {scale!r}")
+    return float(scale)
 
 
 def check_start_mix(mix: Any) -> dict[str, float]:

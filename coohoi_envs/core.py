@@ -17,7 +17,7 @@ import numpy as np
 
 from . import observations as obs_terms
 from . import fused_terms, stage_metrics
-from .config import START_TYPES, CarryConfig, start_probabilities
+from .config import START_TYPES, CarryConfig, check_holding_target_scale, start_probabilities
 from .cpus import usable_cpu_count
 from .humanoid import NUM_DOF, action_map, standing_root_height
 from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
@@ -108,6 +108,7 @@ class CarryCore:
         self._warnings = np.zeros(B, dtype=np.int64)
         self.seed(seed)
         self.set_start_mix(dict(zip(START_TYPES, config.start_probabilities())))
+        self.holding_target_scale = config.holding_target_scale
         self.obs_dim = obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM + int(config.observe_mass)
         self.obs_layout = obs_terms.observation_layout(config.observe_mass)
         self._all_worlds = np.arange(B)
@@ -152,6 +153,11 @@ class CarryCore:
             self.motions = self._load_library()
         check_mix_supported(self, probs, mix)
         self._start_probs = probs
+
+    def set_holding_target_scale(self, scale: float) -> None:
+        """Put the target of every holding start from now on at ``scale`` ∈ (0, 1] of its drawn
+        offset from the box (a carry curriculum: short carries first); running episodes go on."""
+        self.holding_target_scale = check_holding_target_scale(scale)
 
     @property
     def start_mix(self) -> dict:

@@ -74,6 +74,10 @@ class CarryEnv(gym.Env, EzPickle):
         """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
         self.core.set_start_mix(mix)
 
+    def set_holding_target_scale(self, scale: float) -> None:
+        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
+        self.core.set_holding_target_scale(scale)
+
     @property
     def obs_layout(self):
         return self.core.obs_layout
@@ -132,6 +136,10 @@ class CarryVectorEnv(VectorEnv, EzPickle):
     def set_start_mix(self, mix: dict) -> None:
         """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
         self.core.set_start_mix(mix)
+
+    def set_holding_target_scale(self, scale: float) -> None:
+        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
+        self.core.set_holding_target_scale(scale)
 
     @property
     def obs_layout(self):

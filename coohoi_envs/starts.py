@@ -152,8 +152,12 @@ def _stand_point_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
-
-    return holding_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows)
+    st = holding_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows)
+    s = core.holding_target_scale
+    if s != 1.0 and st.object_rows.size:  # the carry curriculum: the target nearer the held box
+        w = rows[st.object_rows]
+        d.target_pos[w, :2] = d.object_pos[w, :2] + s * (d.target_pos[w, :2] - d.object_pos[w, :2])
+    return st
 
 
 # start-type code (config.START_TYPES) → builder(core, draw, rows) of those rows' Start; the

@@ -66,6 +66,10 @@ class CoopCarryTorchEnv(EnvBase):
         """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
         self.core.set_start_mix(mix)
 
+    def set_holding_target_scale(self, scale: float) -> None:
+        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
+        self.core.set_holding_target_scale(scale)
+
     @property
     def obs_layout(self):
         """Named slices of each agent's observation (SPEC §4)."""

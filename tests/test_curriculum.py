@@ -30,14 +30,34 @@ def test_default_share_grows_with_carry_then_lift():
 
 def test_rates_are_smoothed_and_thin_iterations_ignored():
     cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.5))
-    cur.update(rates(1.0, 0.0), {"holding": 50, "stand_point": 50})
-    assert cur.carry == pytest.approx(0.5)
+    cur.update(rates(0.8, 0.0), {"holding": 50, "stand_point": 50})
+    assert cur.carry == pytest.approx(0.4)
     cur.update(rates(0.0, 1.0), {"holding": 3, "stand_point": 50})  # 3 holding episodes: too few to count
-    assert cur.carry == pytest.approx(0.5) and cur.lift == pytest.approx(0.5)
+    assert cur.carry == pytest.approx(0.4) and cur.lift == pytest.approx(0.5)
     saved = cur.state_dict()
     other = StartCurriculum(cur.cfg)
     other.load_state_dict(saved)
     assert other.mix() == cur.mix()
+
+
+def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, target_scale_start=0.2, target_scale_step=0.3))
+    assert cur.target_scale == pytest.approx(0.2)
+    cur.update(rates(0.3, 0.0), {"holding": 50})  # below carry_success: stays
+    assert cur.target_scale == pytest.approx(0.2)
+    # success at 0.2 of the distance counts as 0.2 of the carry competence
+    assert cur.mix() == pytest.approx(cur.mix(carry=0.3 * 0.2, lift=0.0))
+    cur.update(rates(0.6, 0.0), {"holding": 50})
+    assert cur.target_scale == pytest.approx(0.5) and cur.carry == 0.0  # measured afresh at the new distance
+    for _ in range(3):
+        cur.update(rates(0.9, 0.0), {"holding": 50})
+    assert cur.target_scale == 1.0  # capped at the drawn distance
+    assert cur.carry == pytest.approx(0.9) and cur.mix() == pytest.approx(cur.mix(carry=0.9, lift=0.0))
+    other = StartCurriculum(cur.cfg)
+    other.load_state_dict(cur.state_dict())
+    assert other.target_scale == 1.0
+    other.load_state_dict({"carry": 0.1, "lift": 0.2})  # a checkpoint from before the carry curriculum
+    assert other.target_scale == 1.0
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -45,6 +65,8 @@ def test_rates_are_smoothed_and_thin_iterations_ignored():
     ({"mix_lifted": {"default": -1.0, "holding": 2.0}}, "must be finite, >= 0"),
     ({"carry_success": 0.0}, "carry_success must be in"),
     ({"smoothing": 1.0}, "smoothing must be in"),
+    ({"target_scale_start": 0.0}, "target_scale_start must be in"),
+    ({"target_scale_step": 2.0}, "target_scale_step must be in"),
 ])
 def test_bad_config_is_a_clear_error(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -76,6 +98,8 @@ def test_trainer_sets_the_mix_each_iteration_and_resumes_it(tmp_path):
                        tensorboard=False)
     assert again.curriculum.state_dict() == tr.curriculum.state_dict()
     assert again.env.core.start_mix == pytest.approx(tr.env.core.start_mix)
+    assert m["curriculum/holding_target_scale"] == tr.curriculum.target_scale
+    assert again.env.core.holding_target_scale == tr.env.core.holding_target_scale == tr.curriculum.target_scale
 
 
 def test_curriculum_refuses_worker_collection():

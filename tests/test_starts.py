@@ -189,6 +189,30 @@ def test_holding_start_box_squeezed_and_lifted_at_rest():
     assert any("carry" in n for n in names)
 
 
+def test_holding_target_scale_brings_the_target_nearer_the_held_box():
+    """The carry curriculum's knob: same draws, target at the given fraction of its xy offset."""
+    def offsets(scale):
+        core = CarryCore(CarryConfig(start_mix={"holding": 1.0}, **PRESETS["easy_aligned"]), num_worlds=16, seed=7)
+        if scale != 1.0:
+            core.set_holding_target_scale(scale)
+        core.reset()
+        assert core.holding_target_scale == scale
+        return core.target_pos[:, :2] - core._xpos[:, core.idx.object_body, :2], core.target_pos[:, 2]
+
+    full, z_full = offsets(1.0)
+    near, z_near = offsets(0.25)
+    assert np.all(np.linalg.norm(full, axis=1) > 0.9)  # the easy config's 1–3 m
+    np.testing.assert_allclose(near, 0.25 * full, atol=1e-9)
+    np.testing.assert_allclose(z_near, z_full)  # on the floor either way
+    with pytest.raises(ValueError, match="holding_target_scale must be a number in"):
+        CarryCore(CarryConfig(), num_worlds=1).set_holding_target_scale(0.0)
+    with pytest.raises(ValueError, match="holding_target_scale"):
+        CarryConfig(holding_target_scale=1.5)
+    env = gym.make_vec("CooHOI-Carry-v0", num_envs=2)
+    env.set_holding_target_scale(0.5)
+    assert env.core.holding_target_scale == 0.5
+
+
 def test_reference_and_holding_starts_stand_by_themselves():
     """SPEC §8 / issue 13: hold-the-pose PD keeps ≥ 90 % up for 1 s; holding keeps ≥ 90 % of boxes up."""
     ref = start_stability("reference", worlds=64, seconds=1.0, seed=0)

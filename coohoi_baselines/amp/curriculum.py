@@ -11,6 +11,12 @@ per start type by the env's stage metrics (SPEC §6) and smoothed over iteration
 
 so the mix slides continuously from mostly holding / stand-point starts towards mostly
 default starts, and every start type keeps the share its mixes give it (nothing is forgotten).
+
+Inside the holding starts a carry curriculum widens the carry: their target starts at
+``target_scale_start`` of its drawn distance from the box (a put-down close to where the box is
+held) and moves out by ``target_scale_step`` each time the smoothed success from holding starts
+reaches ``carry_success``; that success is then measured afresh at the new distance. Success at a
+fraction of the distance counts as that fraction of the carry competence in the mix above.
 """
 
 from __future__ import annotations
@@ -45,6 +51,8 @@ class CurriculumConfig:
     lift_rate: float = 0.5  # lifted rate from stand-point starts at which lifting counts as learnt
     smoothing: float = 0.8  # exponential smoothing of the per-iteration rates (0 = last iteration only)
     min_episodes: int = 8  # an iteration with fewer ended episodes of a start type leaves its rate as is
+    target_scale_start: float = 0.2  # holding starts' first target distance, a fraction of the drawn one
+    target_scale_step: float = 0.2  # how far it moves out once carrying at the current distance is learnt
 
     def __post_init__(self) -> None:
         for name in ("mix_start", "mix_carried", "mix_lifted"):
@@ -53,6 +61,10 @@ class CurriculumConfig:
             v = getattr(self, name)
             if not 0 < v <= 1:
                 raise ValueError(f"curriculum.{name} must be in (0, 1], got {v!r}")
+        if not 0 < self.target_scale_start <= 1:
+            raise ValueError(f"curriculum.target_scale_start must be in (0, 1], got {self.target_scale_start!r}")
+        if not 0 < self.target_scale_step <= 1:
+            raise ValueError(f"curriculum.target_scale_step must be in (0, 1], got {self.target_scale_step!r}")
         if not 0 <= self.smoothing < 1:
             raise ValueError(f"curriculum.smoothing must be in [0, 1), got {self.smoothing!r}")
 
@@ -62,8 +74,9 @@ class StartCurriculum:
 
     def __init__(self, cfg: CurriculumConfig) -> None:
         self.cfg = cfg
-        self.carry = 0.0  # smoothed success rate from holding starts
+        self.carry = 0.0  # smoothed success rate from holding starts, at the current target scale
         self.lift = 0.0  # smoothed lifted rate from stand-point starts
+        self.target_scale = cfg.target_scale_start  # holding starts' target distance, fraction of the drawn one
 
     def update(self, rates: Mapping[str, Mapping[str, float]], counts: Mapping[str, int]) -> dict[str, float]:
         """Fold one iteration's per-start-type stage rates (fractions in [0, 1]) and ended-episode
@@ -71,23 +84,30 @@ class StartCurriculum:
         a = self.cfg.smoothing
         if counts.get("holding", 0) >= self.cfg.min_episodes:
             self.carry = a * self.carry + (1 - a) * float(rates["holding"]["success"])
+            if self.carry >= self.cfg.carry_success and self.target_scale < 1.0:
+                self.target_scale = min(1.0, self.target_scale + self.cfg.target_scale_step)
+                self.carry = 0.0  # measured afresh at the longer carry
         if counts.get("stand_point", 0) >= self.cfg.min_episodes:
             self.lift = a * self.lift + (1 - a) * float(rates["stand_point"]["lifted"])
         return self.mix()
 
     def mix(self, carry: Optional[float] = None, lift: Optional[float] = None) -> dict[str, float]:
-        """The mix for competences ``carry`` / ``lift`` (default: the smoothed ones)."""
+        """The mix for competences ``carry`` / ``lift`` (default: the smoothed ones; ``carry`` is
+        success at the full target distance, the smoothed one counts at its target scale)."""
         c = self.cfg
-        p_carry = min(1.0, max(0.0, (self.carry if carry is None else carry) / c.carry_success))
+        carry = self.carry * self.target_scale if carry is None else carry
+        p_carry = min(1.0, max(0.0, carry / c.carry_success))
         p_lift = min(1.0, max(0.0, (self.lift if lift is None else lift) / c.lift_rate))
         return {k: (1 - p_carry) * c.mix_start[k]
                 + p_carry * ((1 - p_lift) * c.mix_carried[k] + p_lift * c.mix_lifted[k]) for k in START_KINDS}
 
     def state_dict(self) -> dict[str, float]:
-        return {"carry": self.carry, "lift": self.lift}
+        return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale}
 
     def load_state_dict(self, state: Mapping[str, float]) -> None:
         self.carry, self.lift = float(state["carry"]), float(state["lift"])
+        # a run stored before the carry curriculum trained at the drawn distance
+        self.target_scale = float(state.get("target_scale", 1.0))
 
 
 __all__ = ["CurriculumConfig", "START_KINDS", "StartCurriculum"]

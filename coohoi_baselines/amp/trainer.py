@@ -96,7 +96,7 @@ class AmpTrainer:
         self._build_learning()
         self.curriculum = StartCurriculum(cfg.curriculum) if cfg.curriculum.enabled else None
         if self.curriculum is not None:
-            self.env.set_start_mix(self.curriculum.mix())
+            self._apply_curriculum()
         self.iteration_count, self.frames = 0, 0
         self.logger: Optional[RunLogger] = None
         ckpt = self.checkpoint_path
@@ -249,10 +249,16 @@ class AmpTrainer:
         rates = {t: {s: m[f"stages/{t}/{s}"] for s in ("success", "lifted")} for t in START_KINDS}
         counts = {t: int(m[f"episodes/ended_{t}"]) for t in START_KINDS}
         mix = self.curriculum.update(rates, counts)
-        self.env.set_start_mix(mix)
+        self._apply_curriculum()
         out = {f"curriculum/{t}": p for t, p in mix.items()}
-        out.update({f"curriculum/competence_{k}": v for k, v in self.curriculum.state_dict().items()})
+        out.update({f"curriculum/competence_{k}": self.curriculum.state_dict()[k] for k in ("carry", "lift")})
+        out["curriculum/holding_target_scale"] = self.curriculum.target_scale
         return out
+
+    def _apply_curriculum(self) -> None:
+        """The curriculum's start mix and holding-start target distance on the env's next resets."""
+        self.env.set_start_mix(self.curriculum.mix())
+        self.env.set_holding_target_scale(self.curriculum.target_scale)
 
     def _update(self, td: TensorDictBase, amp: torch.Tensor, ppo_step) -> tuple[dict, torch.Tensor, list]:
         """``num_epochs`` × minibatches of ``ppo_step(minibatch, stats)``, a discriminator step after
@@ -425,7 +431,7 @@ class AmpTrainer:
         self.iteration_count, self.frames = int(ckpt["iteration"]), int(ckpt["frames"])
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
-            self.env.set_start_mix(self.curriculum.mix())
+            self._apply_curriculum()
 
 
 __all__ = ["AmpTrainer", "NonFiniteError", "CHECKPOINT_FORMAT"]
