@@ -77,7 +77,7 @@ def main() -> None:
     if not args.no_torchrl:  # imported up front so its start-up cost stays out of the timings
         import torch
 
-        from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+        from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
     print(f"coop throughput: N={args.agents} humanoids + {cfg.object}, {os.cpu_count()} CPUs, "
           f"{args.steps} control steps, best of {args.repeats}")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-from coohoi_envs.reward_episodes import ranking_table
+from coohoi_envs.scripted.reward_episodes import ranking_table
 
 TERMS = ("reward_walk", "reward_held", "reward_lift", "reward_carry", "reward_face")
 

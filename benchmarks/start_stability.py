@@ -21,7 +21,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from coohoi_envs.config import PRESETS, START_TYPES  # noqa: E402
-from coohoi_envs.start_stability import start_stability  # noqa: E402
+from coohoi_envs.scripted.start_stability import start_stability  # noqa: E402
 
 
 def render_pictures(out: Path, size: int = 480) -> list[Path]:
@@ -31,7 +31,7 @@ def render_pictures(out: Path, size: int = 480) -> list[Path]:
 
     from coohoi_envs.core import CarryCore
     from coohoi_envs.config import CarryConfig
-    from coohoi_envs.render import WorldRenderer
+    from coohoi_envs.rendering.render import WorldRenderer
     from coohoi_envs.rotations import yaw_of
 
     out.mkdir(parents=True, exist_ok=True)

@@ -37,8 +37,8 @@ def _register() -> None:
             continue
         gym.register(
             id=env_id,
-            entry_point="coohoi_envs.gym_env:CarryEnv",
-            vector_entry_point="coohoi_envs.gym_env:CarryVectorEnv",
+            entry_point="coohoi_envs.faces.gym_env:CarryEnv",
+            vector_entry_point="coohoi_envs.faces.gym_env:CarryVectorEnv",
             kwargs=dict(defaults),
             disable_env_checker=False,
         )

@@ -21,7 +21,7 @@ from typing import Callable, Iterator, NoReturn, Optional, Sequence
 # command → "module:function" that adds its parser (imported lazily: torch stays out of env commands)
 COMMANDS: dict[str, str] = {
     "demo": "coohoi_envs.demo:add_parser",
-    "render": "coohoi_envs.render_cli:add_parser",
+    "render": "coohoi_envs.rendering.render_cli:add_parser",
     "motions": "coohoi_envs.motions.cli:add_motions_subparser",
     "train": "coohoi_baselines.cli:add_train_parser",
     "evaluate": "coohoi_baselines.cli:add_evaluate_parser",

@@ -24,10 +24,10 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec, parallel_to_aec_wrapper
 
 from .config import CarryConfig
-from .coop_common import INFO_KEYS, agent_info, agent_names, make_coop_config
+from .faces.coop_common import INFO_KEYS, agent_info, agent_names, make_coop_config
 from .core import CarryCore, StepResult
 from .humanoid import NUM_DOF
-from .render import WorldRenderer
+from .rendering.render import WorldRenderer
 
 __all__ = ["parallel_env", "env", "raw_env", "CoopCarryParallelEnv", "INFO_KEYS"]
 

@@ -15,17 +15,17 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from . import observations as obs_terms
-from . import fused_terms, stage_metrics
+from .terms import observations as obs_terms
+from .terms import fused_terms, stage_metrics
 from .config import START_TYPES, CarryConfig, check_holding_target_scale, start_probabilities
 from .cpus import usable_cpu_count
 from .humanoid import NUM_DOF, action_map, standing_root_height
 from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
 from .objects.pool import GEOM_FIELDS
-from .resets import EpisodeDraw, sample_episode
+from .starts.resets import EpisodeDraw, sample_episode
 from .rotations import quat_from_yaw
 from .scene import build_scene
-from .starts import START_BUILDERS, check_mix_supported, hand_clearance
+from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
 from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-exported: core.REASONS, ...)
 
 START_RETRIES = 3  # redraws of a start rejected for penetration before it becomes a default start

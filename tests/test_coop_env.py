@@ -12,7 +12,7 @@ from pettingzoo.test.state_test import state_test
 
 import coohoi_envs  # noqa: F401  (registers the ids)
 from coohoi_envs import coop_carry_v0
-from coohoi_envs.coop_common import INFO_KEYS, TERM_KEYS, TerminationReason
+from coohoi_envs.faces.coop_common import INFO_KEYS, TERM_KEYS, TerminationReason
 
 # 40-step episodes keep PettingZoo's 1000-cycle loops short (random actions fall in ~15-30 steps)
 SHORT = dict(max_episode_steps=40)

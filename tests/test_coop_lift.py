@@ -1,11 +1,11 @@
 """Scripted cooperative lift (issue 4 item 7, SPEC §8): two welded humanoids squeeze the 25 kg,
 2 m long box at its ends, lift it and hold it 2 s. Uses the squeeze fixture of
-``coohoi_envs.scripted`` (pelvises welded: PD alone cannot balance, SPEC §2)."""
+``coohoi_envs.scripted.controller`` (pelvises welded: PD alone cannot balance, SPEC §2)."""
 
 import numpy as np
 
 from coohoi_envs.objects import make_object
-from coohoi_envs.scripted import SqueezeConfig, build_squeeze_world, run_squeeze
+from coohoi_envs.scripted.controller import SqueezeConfig, build_squeeze_world, run_squeeze
 
 
 def test_two_humanoids_lift_and_hold_the_long_box():

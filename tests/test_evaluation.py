@@ -21,8 +21,8 @@ from coohoi_baselines.amp.trainer import AmpTrainer  # noqa: E402
 from coohoi_baselines.common.evaluation import run_episodes, summarise  # noqa: E402
 from coohoi_envs.config import CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
-from coohoi_envs.observations import HUMANOID_STATE_DIM, TASK_DIM  # noqa: E402
-from coohoi_envs.torchrl_env import CoopCarryTorchEnv  # noqa: E402
+from coohoi_envs.terms.observations import HUMANOID_STATE_DIM, TASK_DIM  # noqa: E402
+from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv  # noqa: E402
 
 TASK = slice(HUMANOID_STATE_DIM, HUMANOID_STATE_DIM + TASK_DIM)
 # the humanoid stands 6 m away: in a few control steps nothing can touch the box

@@ -12,7 +12,7 @@ from coohoi_baselines.common.evaluation import (  # noqa: E402
     COLUMNS, EpisodeStats, HoldStartPose, RandomActions, markdown_table, run_episodes, split_rows,
 )
 from coohoi_envs.humanoid import action_map  # noqa: E402
-from coohoi_envs.stage_metrics import STAGES  # noqa: E402
+from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 ENV = dict(agent_distance=(1.0, 2.0), target_distance=(1.0, 2.0), max_episode_steps=40)
 

@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from coohoi_envs import reference_terms
+from coohoi_envs.terms import reference_terms
 from coohoi_envs.config import COOP_DEFAULTS, CarryConfig
 from coohoi_envs.core import TERM_NAMES, CarryCore
 

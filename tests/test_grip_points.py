@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from coohoi_envs import terminations
+from coohoi_envs.terms import terminations
 from coohoi_envs.config import COOP_DEFAULTS, CarryConfig
 from coohoi_envs.core import CarryCore
 from coohoi_envs.objects import BoxParams, ObjectPool, make_object

@@ -9,7 +9,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
 import coohoi_envs  # noqa: F401  (registers the ids)
-from coohoi_envs.gym_env import TERM_KEYS
+from coohoi_envs.faces.gym_env import TERM_KEYS
 
 SPEC_INFO_KEYS = set(TERM_KEYS) | {"success", "distance_to_target", "amp_obs"}
 # check_env's soft checks that this env trips by design; any other warning fails the test

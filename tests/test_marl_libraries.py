@@ -31,7 +31,7 @@ def test_torchrl_pettingzoo_wrapper(use_mask):
     from torchrl.envs.libs.pettingzoo import PettingZooWrapper
     from torchrl.envs.utils import check_env_specs
 
-    from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
     env = PettingZooWrapper(env=coop_carry_v0.parallel_env(num_agents=2, **SHORT), use_mask=use_mask,
                             return_state=True)
@@ -138,7 +138,7 @@ def test_benchmarl_custom_task():
     from benchmarl.environments.common import Task, TaskClass
     from torchrl.envs.utils import check_env_specs
 
-    from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
     class CoopCarryClass(TaskClass):  # the docs/marl_libraries.md recipe
         def get_env_fun(self, num_envs, continuous_actions, seed, device):

@@ -7,7 +7,7 @@ import pytest
 from coohoi_envs.humanoid import KEY_BODY_INDEX, humanoid_model
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionClip, MotionLibrary, load_motion_set, place_states
 from coohoi_envs.motions.kinematics import body_ids
-from coohoi_envs.observations import amp_features
+from coohoi_envs.terms.observations import amp_features
 from coohoi_envs.rotations import quat_rotate, yaw_of
 
 

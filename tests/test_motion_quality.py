@@ -7,7 +7,7 @@ import pytest
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionClip, MotionLibrary
 from coohoi_envs.motions.quality import (JUMP_LIMIT, SEPARABILITY_LIMIT, amp_feature_names, constant_features,
                                          max_joint_jumps, pd_tracked_samples, single_feature_accuracy)
-from coohoi_envs.observations import amp_features
+from coohoi_envs.terms.observations import amp_features
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from coohoi_envs.objects import OBJECT_CATEGORIES, load_mesh_object, make_object
-from coohoi_envs.scripted import SqueezeConfig, build_drop_world, build_squeeze_world, run_squeeze
+from coohoi_envs.scripted.controller import SqueezeConfig, build_drop_world, build_squeeze_world, run_squeeze
 
 
 def _drop(asset, seconds: float = 2.0):

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from coohoi_envs import observations as O
+from coohoi_envs.terms import observations as O
 from coohoi_envs.objects import BoxParams, LongBoxParams
 from coohoi_envs.rotations import quat_from_euler_xyz, quat_from_yaw, quat_mul, quat_normalize, quat_to_mat, quat_to_tan_norm
 

@@ -10,7 +10,7 @@ import pytest
 import coohoi_envs  # noqa: F401
 from coohoi_envs import cli
 from coohoi_envs.coop_carry_v0 import parallel_env
-from coohoi_envs.render import WorldRenderer, camera_basis, fit_camera
+from coohoi_envs.rendering.render import WorldRenderer, camera_basis, fit_camera
 
 # The humanoids must cover >= 0.25 % of a 480x480 frame (>= 576 px: a figure about 50 px tall).
 # The camera before this check (framing only the agents and the object, from a fixed azimuth)

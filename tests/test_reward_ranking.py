@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from coohoi_envs.config import CarryConfig
-from coohoi_envs.reward_episodes import EPISODE_TYPES, easy_draws, episode_terms, ranking_table
+from coohoi_envs.scripted.reward_episodes import EPISODE_TYPES, easy_draws, episode_terms, ranking_table
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from coohoi_envs import rewards
+from coohoi_envs.terms import rewards
 
 Z = np.zeros(3)
 

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 
 import coohoi_envs  # noqa: F401
-from coohoi_envs import reference_terms, stage_metrics
+from coohoi_envs.terms import reference_terms
+from coohoi_envs.terms import stage_metrics
 from coohoi_envs.config import START_TYPES, CarryConfig
 from coohoi_envs.core import CarryCore
 from coohoi_envs.humanoid import action_map
-from coohoi_envs.stage_metrics import STAGES, StageLimits, StageState, update
+from coohoi_envs.terms.stage_metrics import STAGES, StageLimits, StageState, update
 
 LIM = StageLimits.for_control(1.0 / 30.0)
 FAR = dict(stand_distance=5.0, root_speed=1.0, grip_distance=1.0, bottom=0.0, distance=4.0, success=False)

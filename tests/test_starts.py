@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 import coohoi_envs  # noqa: F401
-from coohoi_envs import reference_terms
+from coohoi_envs.terms import reference_terms
 from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig
 from coohoi_envs.core import CarryCore
 from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.rotations import yaw_of
-from coohoi_envs.start_stability import start_stability
-from coohoi_envs.starts import bottom_height, pre_grasp_frame
+from coohoi_envs.scripted.start_stability import start_stability
+from coohoi_envs.starts.builders import bottom_height, pre_grasp_frame
 
 CODE = {name: i for i, name in enumerate(START_TYPES)}
 
@@ -141,7 +141,7 @@ def test_set_start_mix_reaches_vector_and_torchrl_envs():
     env.set_start_mix({"stand_point": 1.0})
     env.reset(seed=1)
     assert np.all(env.core.start_type == CODE["stand_point"])
-    from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
     t = CoopCarryTorchEnv(num_worlds=2, num_agents=1, object="box", seed=0)
     t.set_start_mix({"holding": 1.0})

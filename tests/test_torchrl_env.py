@@ -15,8 +15,8 @@ from torchrl.envs.utils import check_env_specs  # noqa: E402
 import coohoi_envs  # noqa: E402,F401
 from coohoi_envs import coop_carry_v0  # noqa: E402
 from coohoi_envs.config import CarryConfig  # noqa: E402
-from coohoi_envs.coop_common import INFO_KEYS  # noqa: E402
-from coohoi_envs.torchrl_env import CoopCarryTorchEnv  # noqa: E402
+from coohoi_envs.faces.coop_common import INFO_KEYS  # noqa: E402
+from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv  # noqa: E402
 
 
 @pytest.mark.parametrize("n,obj", [(1, "box"), (2, "long_box"), (3, "long_box"), (4, "long_box")])

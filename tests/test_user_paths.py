@@ -7,12 +7,12 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from coohoi_envs import reference_terms
+from coohoi_envs.terms import reference_terms
 from coohoi_envs import cli
 from coohoi_envs.config import CarryConfig
 from coohoi_envs.core import CarryCore
 from coohoi_envs.motions import DEFAULT_MOTION_SET, load_motion_set
-from coohoi_envs.observations import HUMANOID_STATE_DIM, TASK_DIM
+from coohoi_envs.terms.observations import HUMANOID_STATE_DIM, TASK_DIM
 from coohoi_envs.rotations import quat_to_mat
 
 

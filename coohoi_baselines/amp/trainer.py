@@ -22,13 +22,13 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer
 from torchrl.objectives.value import GAE
 
 from coohoi_envs.config import START_TYPES
-from coohoi_envs.coop_common import TERM_KEYS
+from coohoi_envs.faces.coop_common import TERM_KEYS
 from coohoi_envs.cpus import usable_cpu_count
-from coohoi_envs.stage_metrics import INFO_KEYS as STAGE_KEYS
-from coohoi_envs.stage_metrics import STAGES
+from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
+from coohoi_envs.terms.stage_metrics import STAGES
 from coohoi_envs.humanoid import NUM_DOF
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
-from coohoi_envs.observations import AMP_FEATURE_DIM
+from coohoi_envs.terms.observations import AMP_FEATURE_DIM
 
 from ..common.bounds_loss import action_bounds_loss, replay_keep_mask
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint, rng_state, save_checkpoint, set_rng_state

@@ -22,7 +22,7 @@ def env_id_kwargs(env_id: str) -> dict[str, Any]:
 def make_env(env_id: str, num_worlds: int, num_agents: int = 1, device: Any = "cpu", seed: Optional[int] = None,
              **config_kwargs: Any):
     """``CoopCarryTorchEnv`` with the id's kwargs under ``config_kwargs``; seeded when ``seed`` is given."""
-    from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
     kwargs = env_id_kwargs(env_id)
     kwargs.update(config_kwargs)

@@ -28,8 +28,8 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from coohoi_envs.config import START_TYPES
 from coohoi_envs.humanoid import action_map
-from coohoi_envs.stage_metrics import INFO_KEYS as STAGE_KEYS
-from coohoi_envs.stage_metrics import STAGES
+from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
+from coohoi_envs.terms.stage_metrics import STAGES
 
 from .collect import GROUP
 

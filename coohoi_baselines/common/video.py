@@ -15,7 +15,7 @@ def record_video(env: Any, actor: Callable, path: Path, episodes: int = 2, seed:
     """Run ``episodes`` episodes of ``env`` (batch size 1 is enough) and write world 0's frames."""
     import imageio.v2 as imageio
 
-    from coohoi_envs.render import WorldRenderer
+    from coohoi_envs.rendering.render import WorldRenderer
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

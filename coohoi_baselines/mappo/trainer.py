@@ -30,10 +30,10 @@ from typing import Any, Callable, Optional
 import torch
 from tensordict import TensorDictBase
 
-from coohoi_envs.coop_common import TERM_KEYS
+from coohoi_envs.faces.coop_common import TERM_KEYS
 from coohoi_envs.humanoid import NUM_DOF
-from coohoi_envs.observations import AMP_FEATURE_DIM
-from coohoi_envs.torchrl_env import CoopCarryTorchEnv
+from coohoi_envs.terms.observations import AMP_FEATURE_DIM
+from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
 from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint

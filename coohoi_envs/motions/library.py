@@ -17,7 +17,7 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from ..humanoid import KEY_BODY_INDEX
-from ..observations import amp_features
+from ..terms.observations import amp_features
 from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_slerp, yaw_of
 from .clip import MotionClip
 from .kinematics import finite_difference_qvel, forward_kinematics

@@ -9,9 +9,9 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .config import COOP_DEFAULTS, CarryConfig
-from .core import REASONS, TERM_NAMES, CarryCore, StepResult
-from .stage_metrics import INFO_KEYS as STAGE_KEYS
+from ..config import COOP_DEFAULTS, CarryConfig
+from ..core import REASONS, TERM_NAMES, CarryCore, StepResult
+from ..terms.stage_metrics import INFO_KEYS as STAGE_KEYS
 
 AGENT_PREFIX = "humanoid"  # agents are humanoid_0, humanoid_1, ...; TorchRL groups them as "humanoid"
 TERM_KEYS = TERM_NAMES

@@ -22,7 +22,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX
+from ..humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX
 from .observations import _ONE, _THREE, BOX_VERTEX_SIGNS
 from .rewards import MIN_FACE_SPEED, WALK_DONE_RADIUS
 

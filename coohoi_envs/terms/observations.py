@@ -10,8 +10,8 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .humanoid import JOINTS, JOINT_DOF_START, NUM_BODIES
-from .rotations import quat_to_tan_norm, yaw_of
+from ..humanoid import JOINTS, JOINT_DOF_START, NUM_BODIES
+from ..rotations import quat_to_tan_norm, yaw_of
 
 HUMANOID_STATE_FIELDS: tuple[tuple[str, int], ...] = (
     ("root_height", 1),

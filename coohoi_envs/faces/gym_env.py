@@ -14,11 +14,11 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.utils import EzPickle
 
-from .config import CarryConfig
-from .core import REASONS, TERM_NAMES, CarryCore, StepResult
-from .humanoid import NUM_DOF
-from .render import WorldRenderer
-from .stage_metrics import INFO_KEYS as STAGE_KEYS
+from ..config import CarryConfig
+from ..core import REASONS, TERM_NAMES, CarryCore, StepResult
+from ..humanoid import NUM_DOF
+from ..rendering.render import WorldRenderer
+from ..terms.stage_metrics import INFO_KEYS as STAGE_KEYS
 
 _REASON_NAMES = np.array(REASONS, dtype=object)
 TERM_KEYS = TERM_NAMES

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from .humanoid import DOF_NAMES, standing_root_height
-from .objects import ObjectAsset
-from .rotations import quat_from_yaw, quat_rotate
-from .scene import FLOOR_BIT, PhysicsConfig, humanoid_spec
+from ..humanoid import DOF_NAMES, standing_root_height
+from ..objects import ObjectAsset
+from ..rotations import quat_from_yaw, quat_rotate
+from ..scene import FLOOR_BIT, PhysicsConfig, humanoid_spec
 
 HAND_RADIUS = 0.04
 IK_DOFS = ("abdomen_y", "right_shoulder_x", "right_shoulder_y", "right_shoulder_z", "right_elbow",

@@ -14,11 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import rewards, terminations
-from .config import CarryConfig
-from .objects import make_object
-from .observations import handle_world_geometry
-from .rotations import quat_from_yaw, quat_to_mat
+from ..terms import rewards
+from ..terms import terminations
+from ..config import CarryConfig
+from ..objects import make_object
+from ..terms.observations import handle_world_geometry
+from ..rotations import quat_from_yaw, quat_to_mat
 
 EPISODE_TYPES = ("stand still", "walk to the stand point", "hands on the box", "lift in place",
                  "carry to near the target", "placed")

@@ -7,7 +7,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .cli import UsageError, positive_int
+from ..cli import UsageError, positive_int
 
 COOP_IDS = ("coohoi/coop_carry_v0",)  # PettingZoo ids (parallel API)
 
@@ -71,7 +71,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     f.add_argument("--width", type=positive_int, default=640)
     f.add_argument("--height", type=positive_int, default=480)
     f.set_defaults(func=cmd_frame)
-    from .objects.render import add_objects_parser
+    from ..objects.render import add_objects_parser
 
     add_objects_parser(sub)
     return p

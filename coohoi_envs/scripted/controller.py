@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .humanoid import DOF_NAMES
-from .objects import ObjectAsset, assign_handles
-from .scene import PhysicsConfig
+from ..humanoid import DOF_NAMES
+from ..objects import ObjectAsset, assign_handles
+from ..scene import PhysicsConfig
 from .squeeze_plan import (  # noqa: F401  (re-exported: fixture pieces other tests use)
     CLEARANCE, DROPS, HAND_RADIUS, IK_DOFS, MAX_GRASPS, STANDOFFS, AgentRig, SqueezeConfig, SqueezeWorld,
     _compose, _feasibility, _grasp_candidates, _ik_in_dof, _solve_ik, add_floor, add_object,

@@ -10,20 +10,20 @@ either pass, so a test can hold a noisy observation against a noise-free one of 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional
+from typing import Any, Optional
 
 import numpy as np
 
 from . import observations as obs_terms
 from . import rewards, terminations
 from .fused_terms import LEFT_HAND, RIGHT_HAND
-from .humanoid import HEAD_INDEX, KEY_BODY_INDEX
-from .rotations import quat_to_mat
+from ..humanoid import HEAD_INDEX, KEY_BODY_INDEX
+from ..rotations import quat_to_mat
 
-from .step_result import REASONS, TERM_NAMES, StepResult
+from ..step_result import REASONS, TERM_NAMES, StepResult
 
-if TYPE_CHECKING:  # the core is this module's caller; its type only
-    from .core import CarryCore
+# a ``coohoi_envs.core.CarryCore``: the terms sit below the core, so its type is not imported here
+CarryCore = Any
 
 
 @dataclass

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .objects import ObjectAsset
+from ..objects import ObjectAsset
 from .resets import EpisodeDraw
-from .rotations import quat_rotate_inv, quat_to_mat
+from ..rotations import quat_rotate_inv, quat_to_mat
 
 HOI_CATEGORIES = ("box",)  # objects whose shape the bundled HOI clips were made for
 HOLD_TAG = "carry"  # clips whose frames hold the box lifted (carry_forward, carry_backward)
@@ -57,7 +57,7 @@ def reference_start(
                          "(cooperative or non-box worlds take only clips without an object)")
     k = rows.size
     clip_ids = rng.choice(library.num_clips, size=k * A, p=weights / weights.sum())
-    from .motions import place_states  # local: the env core does not need the motion package otherwise
+    from ..motions import place_states  # local: the env core does not need the motion package otherwise
 
     states = library.sample_states(k * A, rng, clip_ids=clip_ids)
     placed = place_states(states, d.agent_pos[rows].reshape(-1, 2), d.agent_yaw[rows].reshape(-1))

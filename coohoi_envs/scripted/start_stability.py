@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import START_TYPES, CarryConfig
-from .core import REASONS, CarryCore
-from .humanoid import action_map
-from .starts import LIFTED_BOTTOM, bottom_height
+from ..config import START_TYPES, CarryConfig
+from ..core import REASONS, CarryCore
+from ..humanoid import action_map
+from ..starts.builders import LIFTED_BOTTOM, bottom_height
 
 
 def start_stability(start: str, worlds: int = 64, seconds: float = 1.0, seed: int = 0, **config) -> dict:

@@ -21,12 +21,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from .config import START_TYPES
-from .humanoid import HAND_INDEX, humanoid_model
-from .objects import ObjectAsset
+from ..config import START_TYPES
+from ..humanoid import HAND_INDEX, humanoid_model
+from ..objects import ObjectAsset
 from .reference_init import HOI_CATEGORIES, Start, clips_tagged, holding_start, reference_start
 from .resets import EpisodeDraw
-from .rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
+from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
 
 PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far outside the grip faces
 HAND_CLEARANCE = 0.01  # m: stand-point starts keep the hands this far outside the box's side faces
@@ -170,7 +170,7 @@ LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box
 
 def bottom_height(core) -> np.ndarray:
     """(B,) height above the floor of the lowest corner of each world's object bounding box (b of SPEC §5)."""
-    from .observations import BOX_VERTEX_SIGNS
+    from ..terms.observations import BOX_VERTEX_SIGNS
 
     v, sc = core.variant, core.scale[:, None]
     corners = (core._bbox_center[v] * sc)[:, None] + BOX_VERTEX_SIGNS * (core.pool.half_extents[v] * sc)[:, None]

@@ -6,9 +6,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .config import CarryConfig
-from .objects import ObjectAsset, assign_handles
-from .rotations import quat_from_yaw, quat_rotate
+from ..config import CarryConfig
+from ..objects import ObjectAsset, assign_handles
+from ..rotations import quat_from_yaw, quat_rotate
 
 MIN_CLEARANCE = 0.45  # humanoid spawn distance from the object's footprint, m
 MIN_AGENT_GAP = 0.8  # between humanoids at spawn, m

@@ -29,12 +29,12 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-from .config import CarryConfig
+from ..config import CarryConfig
 from .coop_common import AGENT_PREFIX, INFO_KEYS, TERM_KEYS, make_coop_config
-from .stage_metrics import INFO_KEYS as STAGE_KEYS
-from .core import CarryCore, StepResult
-from .humanoid import NUM_DOF
-from .observations import AMP_FEATURE_DIM
+from ..terms.stage_metrics import INFO_KEYS as STAGE_KEYS
+from ..core import CarryCore, StepResult
+from ..humanoid import NUM_DOF
+from ..terms.observations import AMP_FEATURE_DIM
 
 GROUP = AGENT_PREFIX  # "humanoid"
 _SCALAR_INFO = tuple(k for k in INFO_KEYS if k != "amp_obs")

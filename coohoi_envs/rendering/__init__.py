@@ -1,0 +1,1 @@
+"""Offscreen rendering: cameras and frames, and the ``coohoi render`` commands."""

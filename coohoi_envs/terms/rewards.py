@@ -1,0 +1,129 @@
+"""Task reward terms (SPEC §5, revised): pure numpy, batched over leading dimensions, each in [0, 1].
+
+Vectors are (..., 3), quaternions (..., 4) wxyz; every function returns an array of shape (...).
+The object terms are gated on the object being lifted or near its target (the predicates of
+``terminations``), the way the CooHOI authors' released code gates them: a box lying on the
+floor earns no carry reward, and each stage of the task pays more than the one before it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TASK_WEIGHTS = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry (r_face's weight is face_weight)
+MIN_FACE_SPEED = 0.1  # m/s: below it the root is not "moving" for the face reward
+WALK_DONE_RADIUS = 0.2  # m: r_walk is 1 within this distance of the stand point
+PLACE_RADIUS = 0.2  # m: "placed" (xy) — SPEC §5 fixes it, config.place_radius may change it
+
+
+def _unit_xy(v: np.ndarray, min_norm: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """Unit xy part of v and its norm; zero where the norm is below ``min_norm``."""
+    xy = v[..., :2]
+    n = np.linalg.norm(xy, axis=-1)
+    safe = np.where(n > min_norm, n, 1.0)
+    return np.where((n > min_norm)[..., None], xy / safe[..., None], 0.0), n
+
+
+def walk_reward(
+    root_pos: np.ndarray,
+    root_vel: np.ndarray,
+    heading: np.ndarray,
+    stand_point: np.ndarray,
+    held_point: np.ndarray,
+    lifted: np.ndarray,
+    target_speed: float = 1.0,
+) -> np.ndarray:
+    """r_walk: mean of closeness to the stand point, speed towards the held point and facing it.
+
+    All three are 1 within 0.2 m (xy) of the stand point or once the object is lifted.
+    """
+    f = heading[..., :2]
+    d = np.linalg.norm((stand_point - root_pos)[..., :2], axis=-1)
+    u, _ = _unit_xy(held_point - root_pos)
+    s = np.sum(u * root_vel[..., :2], axis=-1)
+    close = np.exp(-2.0 * d**2)
+    speed = np.where(s > 0.0, np.exp(-2.0 * np.maximum(0.0, target_speed - s) ** 2), 0.0)
+    facing = np.maximum(0.0, np.sum(u * f, axis=-1))
+    r = (close + speed + facing) / 3.0
+    return np.where((d <= WALK_DONE_RADIUS) | np.asarray(lifted, dtype=bool), 1.0, r)
+
+
+def held_reward(hand_pos: np.ndarray, grip_points: np.ndarray, placed: np.ndarray) -> np.ndarray:
+    """r_held: each hand at its grip point (``hand_pos``, ``grip_points``: (..., 2, 3), left then
+    right), exp(-5 · mean squared distance); 1 once the object is placed."""
+    e2 = np.sum((hand_pos - grip_points) ** 2, axis=-1)  # (..., 2)
+    r = np.exp(-5.0 * 0.5 * (e2[..., 0] + e2[..., 1]))
+    return np.where(np.asarray(placed, dtype=bool), 1.0, r)
+
+
+def lift_reward(bottom_height: np.ndarray, near: np.ndarray, lift_height: float = 0.3) -> np.ndarray:
+    """r_lift: the object's lowest corner's height over ``lift_height``, capped at 1; 1 when near
+    the target (putting it down there loses nothing)."""
+    r = np.minimum(1.0, np.maximum(0.0, bottom_height) / lift_height)
+    return np.where(np.asarray(near, dtype=bool), 1.0, r)
+
+
+def _xy_axis(quat: np.ndarray) -> np.ndarray:
+    """The unit xy projection of a wxyz quaternion's x axis (zero if it points straight up)."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    ax = np.stack((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)), axis=-1)
+    u, _ = _unit_xy(ax)
+    return u
+
+
+def carry_reward(
+    object_pos: np.ndarray,
+    target_pos: np.ndarray,
+    object_quat: np.ndarray,
+    target_quat: np.ndarray,
+    lifted: np.ndarray,
+    near_radius: float = 0.5,
+) -> np.ndarray:
+    """r_carry = (0.1 c_far + 0.2 c_near + 0.1 c_dir + 0.1 c_put) / 0.5, gated on lifted / near.
+
+    ``target_pos[..., 2]`` is the object's resting centre height at the target (z*).
+    """
+    diff = target_pos - object_pos
+    e2 = np.sum(diff**2, axis=-1)
+    exy2 = np.sum(diff[..., :2] ** 2, axis=-1)
+    is_lifted = np.asarray(lifted, dtype=bool)
+    near = np.sqrt(exy2) <= near_radius
+    c_far = np.where(near, 1.0, np.where(is_lifted, np.exp(-0.5 * exy2), 0.0))
+    c_near = np.where(is_lifted | near, np.exp(-10.0 * e2), 0.0)
+    c_dir = np.where(near, np.maximum(0.0, np.sum(_xy_axis(object_quat) * _xy_axis(target_quat), axis=-1)), 0.0)
+    c_put = np.where(near, np.exp(-5.0 * diff[..., 2] ** 2), 0.0)
+    return (0.1 * c_far + 0.2 * c_near + 0.1 * c_dir + 0.1 * c_put) / 0.5
+
+
+def face_reward(
+    root_pos: np.ndarray, root_vel: np.ndarray, heading: np.ndarray, target_pos: np.ndarray, backward: bool = True
+) -> np.ndarray:
+    """r_face: move along the facing direction, forwards or (``backward``) backwards towards the target.
+
+    Reported in ``info``; its weight in r_G is ``face_weight`` (0 by default). ``backward=False``
+    is the paper's "no reverse walk" ablation: only forward walking counts.
+    """
+    f = heading[..., :2]
+    g = (target_pos - root_pos)[..., :2]
+    sigma = np.where(np.sum(f * g, axis=-1) >= 0.0, 1.0, -1.0) if backward else 1.0
+    v_hat, _ = _unit_xy(root_vel, MIN_FACE_SPEED)
+    return np.maximum(0.0, sigma * np.sum(f * v_hat, axis=-1))
+
+
+def task_reward(
+    r_walk: np.ndarray,
+    r_held: np.ndarray,
+    r_lift: np.ndarray,
+    r_carry: np.ndarray,
+    r_face: np.ndarray = 0.0,
+    face_weight: float = 0.0,
+    weights: tuple[float, float, float, float] = TASK_WEIGHTS,
+) -> np.ndarray:
+    """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face) / (1.4 + w_face).
+
+    ``weights`` are the walk, held, lift and carry weights (SPEC §5's by default); the sum of
+    all weights normalises r_G into [0, 1].
+    """
+    w_walk, w_held, w_lift, w_carry = weights
+    total = w_walk + w_held + w_lift + w_carry + face_weight
+    return (w_walk * r_walk + w_held * r_held + w_lift * r_lift + w_carry * r_carry + face_weight * r_face) / total
