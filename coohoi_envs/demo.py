@@ -12,6 +12,7 @@ grip: the hands rose 6 cm, the box 0 — measured; so the script does not try.)
 from __future__ import annotations
 
 import argparse
+from typing import Optional
 
 import numpy as np
 
@@ -47,9 +48,18 @@ def write_video(out: str, frames: list, fps: float) -> None:
         imageio.mimsave(out, frames, fps=fps, macro_block_size=1)
 
 
+def write_strip(out: str, frames: list, count: int) -> None:
+    """``count`` evenly spaced frames (first and last included) side by side, as one image."""
+    import imageio
+
+    picks = np.linspace(0, len(frames) - 1, num=min(count, len(frames))).round().astype(int)
+    imageio.imwrite(out, np.concatenate([frames[i] for i in picks], axis=1))
+
+
 def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360, seed: int = 0,
-             mass: float = 5.0) -> dict:
-    """Run the scripted hold and write ``out`` (.mp4 or .gif); returns measured figures."""
+             mass: float = 5.0, strip: Optional[str] = None, strip_frames: int = 6) -> dict:
+    """Run the scripted hold and write ``out`` (.mp4 or .gif), and ``strip_frames`` of its frames
+    side by side to ``strip`` (an image) if given; returns measured figures."""
     import gymnasium as gym
 
     import coohoi_envs  # noqa: F401
@@ -77,15 +87,18 @@ def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360
         if terminated or truncated:
             break
     write_video(out, frames, env.metadata["render_fps"])
+    if strip:
+        write_strip(strip, frames, strip_frames)
     env.close()
     return {"frames": len(frames), "box_height_max": max(heights), "box_height_end": heights[-1],
             "box_height_min": min(heights), "reward_held_mean": float(np.mean(held))}
 
 
 def run_policy_demo(out: str, name: str, seconds: float = 8.0, width: int = 480, height: int = 360, seed: int = 0,
-                    start: str = "holding") -> dict:
+                    start: str = "holding", strip: Optional[str] = None, strip_frames: int = 6) -> dict:
     """Run a shipped policy (``coohoi_baselines.pretrained``) on its own config from ``start``
-    starts and write ``out``; returns the episode's stage flags and distance to the target."""
+    starts and write ``out`` (and a strip of frames, as ``run_demo``); returns the episode's stage
+    flags and distance to the target."""
     import gymnasium as gym
 
     import coohoi_envs  # noqa: F401
@@ -102,6 +115,8 @@ def run_policy_demo(out: str, name: str, seconds: float = 8.0, width: int = 480,
         if terminated or truncated:
             break
     write_video(out, frames, env.metadata["render_fps"])
+    if strip:
+        write_strip(strip, frames, strip_frames)
     env.close()
     stages = {k.removeprefix("stage_"): bool(v) for k, v in info.items() if k.startswith("stage_")}
     return {"frames": len(frames), "distance": float(info["distance_to_target"]), **stages}
@@ -110,6 +125,9 @@ def run_policy_demo(out: str, name: str, seconds: float = 8.0, width: int = 480,
 def cmd_demo(args: argparse.Namespace) -> int:
     if not args.out.endswith((".mp4", ".gif")):
         raise UsageError(f"--out {args.out}: the video must end in .mp4 or .gif")
+    if args.strip is not None and not args.strip.endswith((".png", ".jpg")):
+        raise UsageError(f"--strip {args.strip}: the strip must end in .png or .jpg")
+    strip = dict(strip=args.strip, strip_frames=args.strip_frames)
     if args.policy is not None:
         try:
             import coohoi_baselines.pretrained as pretrained
@@ -117,11 +135,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
             raise UsageError(f"--policy needs the baselines extra ({err}): pip install -e \".[baselines]\"") from None
         with user_input("--policy"):
             pretrained.load(args.policy)
-        r = run_policy_demo(args.out, args.policy, args.seconds, args.width, args.height, args.seed, args.start)
+        r = run_policy_demo(args.out, args.policy, args.seconds, args.width, args.height, args.seed, args.start,
+                            **strip)
         print(f"wrote {args.out}: {r['frames']} frames from a {args.start} start; box {r['distance']:.2f} m from its "
               "target at the end; stages: " + (", ".join(k for k, v in r.items() if v is True) or "none"))
         return 0
-    r = run_demo(args.out, args.seconds, args.width, args.height, args.seed, args.mass)
+    r = run_demo(args.out, args.seconds, args.width, args.height, args.seed, args.mass, **strip)
     print(f"wrote {args.out}: {r['frames']} frames; box above its resting height "
           f"min {r['box_height_min']:.2f} / max {r['box_height_max']:.2f} / end {r['box_height_end']:.2f} m; "
           f"mean r_held {r['reward_held_mean']:.2f}")
@@ -140,5 +159,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                    help="run a shipped policy (coohoi_baselines.pretrained) or a policy file instead of the script")
     p.add_argument("--start", default="holding", choices=("default", "stand_point", "holding"),
                    help="with --policy: how the episode starts (default holding: box in the hands)")
+    p.add_argument("--strip", default=None, metavar="OUT.png",
+                   help="also write --strip-frames evenly spaced frames side by side to this image")
+    p.add_argument("--strip-frames", type=positive_int, default=6)
     p.set_defaults(func=cmd_demo)
     return p
