@@ -1,0 +1,96 @@
+"""Training-time stage rates of a run, in blocks of iterations, from its metrics.csv.
+
+Each row averages the per-iteration stage rates (SPEC §6) of the episodes that ended in its block,
+per start type, weighted by how many ended (an iteration's rate over 3 episodes weighs less than
+one over 30); minutes are the summed iteration times. Stochastic actions: the rates the trainer
+saw, not an evaluation (``coohoi evaluate`` for that).
+
+    python benchmarks/training_stages.py runs/carry --blocks 8
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from pathlib import Path
+
+STARTS = ("holding", "stand_point", "default")
+STAGES = ("fell", "reached", "gripped", "lifted", "halfway", "success")
+EXTRA = ("curriculum/holding_target_scale", "curriculum/default", "disc/acc_policy", "reward/style", "reward/task")
+
+
+def _f(x: str) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def block_rows(rows: list[dict], blocks: int) -> list[dict]:
+    """One dict per block: iterations, frames, minutes, ``<start>/<stage>`` weighted rates, extras."""
+    out, minutes = [], 0.0
+    size = max(1, math.ceil(len(rows) / blocks))
+    for b in range(0, len(rows), size):
+        part = rows[b:b + size]
+        minutes += sum(_f(r.get("time/iteration_s")) for r in part) / 60.0
+        row = {"iterations": f"{b + 1}–{b + len(part)}", "frames": _f(part[-1]["frames"]), "minutes": minutes}
+        for s in STARTS:
+            n = [_f(r.get(f"episodes/ended_{s}", "0")) for r in part]
+            row[f"{s}/episodes"] = sum(x for x in n if x == x)
+            for st in STAGES:
+                pairs = [(w, _f(r.get(f"stages/{s}/{st}"))) for w, r in zip(n, part)]
+                pairs = [(w, v) for w, v in pairs if w == w and w > 0 and v == v]
+                tot = sum(w for w, _ in pairs)
+                row[f"{s}/{st}"] = sum(w * v for w, v in pairs) / tot if tot else math.nan
+        for k in EXTRA:
+            vals = [_f(r.get(k)) for r in part]
+            vals = [v for v in vals if v == v]
+            row[k] = sum(vals) / len(vals) if vals else math.nan
+        out.append(row)
+    return out
+
+
+def markdown(table: list[dict]) -> str:
+    cols = (["iterations", "frames", "minutes"] + [f"{s}/{st}" for s in STARTS for st in STAGES]
+            + [f"{s}/episodes" for s in STARTS] + list(EXTRA))
+    head = ["iterations", "frames (M)", "min"] + [f"{s[:5]}: {st}" for s in STARTS for st in STAGES] + \
+           [f"{s[:5]}: eps" for s in STARTS] + ["target scale", "mix: default", "disc. acc. (policy)", "r_S", "r_G"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in table:
+        cells = []
+        for c in cols:
+            v = r[c]
+            if c == "iterations":
+                cells.append(v)
+            elif c == "frames":
+                cells.append(f"{v / 1e6:.2f}")
+            elif c == "minutes":
+                cells.append(f"{v:.0f}")
+            elif c.endswith("/episodes"):
+                cells.append(f"{v:.0f}")
+            else:
+                cells.append("–" if v != v else f"{v:.2f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("run", type=Path, help="run directory (its metrics.csv), or the csv itself")
+    ap.add_argument("--blocks", type=int, default=8)
+    args = ap.parse_args()
+    path = args.run if args.run.suffix == ".csv" else args.run / "metrics.csv"
+    if not path.exists():
+        raise SystemExit(f"no metrics.csv at {path}: pass a run directory of `coohoi train`")
+    if args.blocks < 1:
+        raise SystemExit(f"--blocks must be >= 1, got {args.blocks}")
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        raise SystemExit(f"{path} has no iterations yet")
+    print(markdown(block_rows(rows, args.blocks)))
+
+
+if __name__ == "__main__":
+    main()
