@@ -15,6 +15,7 @@ import argparse
 import contextlib
 import importlib
 import importlib.util
+import shlex
 import sys
 from typing import Callable, Iterator, NoReturn, Optional, Sequence
 
@@ -26,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "train": "coohoi_baselines.cli:add_train_parser",
     "evaluate": "coohoi_baselines.cli:add_evaluate_parser",
     "reproduce": "coohoi_baselines.reproduce:add_parser",
+    "export": "coohoi_baselines.pretrained.export_cli:add_parser",
 }
 # top-level module → the extra that installs it (setup.cfg [options.extras_require]); a command whose
 # import misses one of these is listed with the install line; any other import failure is a bug and raises
@@ -134,6 +136,7 @@ def main(argv: Optional[Sequence[str]] = None, commands: Optional[dict[str, str]
     argv = [a for a in argv if a != DEBUG_FLAG]
     parser = build_parser(commands)
     args, extra = parser.parse_known_args(argv)  # known: a stub for a missing extra takes any arguments
+    args.command_line = "coohoi " + shlex.join(argv)  # provenance: training runs record it
     prog = " ".join(["coohoi", args.command] + [getattr(args, k) for k in ("algo", "render_cmd", "motions_cmd")
                                                 if isinstance(getattr(args, k, None), str)])
     if extra and not getattr(args, "accepts_any", False):

@@ -79,3 +79,31 @@ def test_evaluate_needs_exactly_one_source(capsys):
     assert main(["evaluate"]) == 2
     assert main(["evaluate", "--pretrained", "nope"]) == 2
     assert "--pretrained: no pretrained policy 'nope'" in capsys.readouterr().err
+
+
+def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
+    """`coohoi train` writes command.txt; `coohoi export` turns the run into a policy file whose
+    card holds that command, frames, wall time and the evaluation tables given."""
+    from coohoi_envs.cli import main
+
+    run = tmp_path / "run"
+    line = ["train", "amp", "--preset", "tiny", "--out", str(run), "--no-progress", "--env-set", "max_episode_steps=6"]
+    assert main(line) == 0
+    assert (run / "command.txt").read_text().strip() == "coohoi " + " ".join(line)
+    table = tmp_path / "eval.md"
+    table.write_text("| SR |\n|---|\n| 0.0 |\n")
+    out = tmp_path / "mine.pt"
+    assert main(["export", str(run), "--name", "mine", "--out", str(out), "--eval", str(table),
+                 "--notes", "learns nothing"]) == 0
+    pol = pretrained.load(out)
+    card = pol.card
+    assert pol.name == "mine" and pol.env_kwargs["max_episode_steps"] == 6
+    assert card["command"] == "coohoi " + " ".join(line) and card["frames"] == 4 * 8 * 3
+    assert card["wall_minutes"] > 0 and card["evaluation"] == {"eval": table.read_text()}
+    assert card["notes"] == "learns nothing"
+    # bad input: one line, exit 2
+    capsys.readouterr()
+    assert main(["export", str(tmp_path / "nothing"), "--name", "x"]) == 2
+    assert main(["export", str(run), "--name", "x", "--eval", str(tmp_path / "missing.md")]) == 2
+    err = capsys.readouterr().err
+    assert "RUN " in err and "no checkpoint there" in err and "--eval" in err and "Traceback" not in err

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import re
+import shlex
+import sys
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -176,6 +178,9 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
                          'install it with pip install -e ".[distributed]"') from err
     except ValueError as err:  # a field value only the trainer can check
         raise config_error(err, parse_assignments(args.set)) from err
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "command.txt", "a") as fh:  # provenance for `coohoi export`'s card; a resume adds a line
+        fh.write(getattr(args, "command_line", "coohoi " + shlex.join(sys.argv[1:])) + "\n")
     try:
         trainer.train(progress=not args.no_progress)
     finally:
