@@ -168,7 +168,7 @@ def test_evaluate_table_and_deterministic_policy(tmp_path, capsys):
                         progress=False)
     assert len(rows) == 2 and rows[1]["Obs. noise"] == "2"
     assert rows[0]["Agent Number"] == "Single Agent" and rows[0]["Weight (kg)"] == "[2,13]"
-    assert rows[0]["Distance (m)"] == "0"
+    assert rows[0]["Distance (m)"] == "0" and rows[0]["Method"] == "CooHOI (AMP, ours)"
     assert [r["Success Rate (%)"] for r in rows] == ["100.00", "100.00"]
     assert all(0.0 <= float(r["Precision (cm)"]) < 0.5 for r in rows)
     assert (tmp_path / "run" / "eval.csv").exists() and (tmp_path / "run" / "eval.md").exists()
@@ -215,3 +215,10 @@ def test_device_auto_resolves_and_bad_devices_are_named():
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match="no CUDA"):
             resolve_device("cuda")
+
+
+def test_a_task_reward_only_run_is_not_labelled_amp(tmp_path):
+    tr = AmpTrainer(tiny(task_reward_weight=1.0, style_reward_weight=0.0), tmp_path / "run", tensorboard=False)
+    tr.train(max_iterations=1, progress=False)
+    rows = evaluate_amp(tmp_path / "run", episodes=2, seeds=1, progress=False)
+    assert rows[0]["Method"] == "PPO, task reward only (ours)"

@@ -30,16 +30,19 @@ def load_policy(ckpt: dict[str, Any], device: Any = "cpu") -> tuple[PolicyNet, A
 
 def evaluate_amp(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int = 4,
                  obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
-                 env_overrides: Optional[dict] = None, device: str = "auto", method: str = "CooHOI (AMP, ours)",
+                 env_overrides: Optional[dict] = None, device: str = "auto", method: Optional[str] = None,
                  video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True) -> list[dict]:
     """Evaluate; write the paper-format table with the stage columns (SPEC §6) to
     ``<run>/eval.{csv,md}`` (or ``out_stem``), and print and write the two reference controllers'
-    rows on the same seeds (``eval_reference.{csv,md}``)."""
+    rows on the same seeds (``eval_reference.{csv,md}``). ``method`` names the row (default: from
+    the run's reward weights, so a task-reward-only ablation is not labelled AMP)."""
     path = resolve_checkpoint(run_or_checkpoint)
     device = resolve_device(device)
     ckpt = load_checkpoint(path, map_location=device)
     cfg = AmpConfig.from_dict(ckpt["config"])
     _, actor = load_policy(ckpt, device)
+    if method is None:
+        method = "CooHOI (AMP, ours)" if cfg.style_reward_weight > 0 else "PPO, task reward only (ours)"
     return evaluate_actor(actor, cfg.env_id, cfg.env_kwargs, Path(out_stem or path.parent / "eval"), episodes, seeds,
                           obs_noise, noise_unit, env_overrides, device, method, video, progress)
 
