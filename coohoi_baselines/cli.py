@@ -57,6 +57,8 @@ def add_evaluate_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video", default=None, metavar="OUT.mp4",
                    help="also render two episodes of world 0 (all its agents)")
     p.add_argument("--out", default=None, help="table path stem (default <run>/eval → eval.csv, eval.md)")
+    p.add_argument("--no-reference", action="store_true",
+                   help="skip the reference controllers (random actions, hold the start pose) on the same seeds")
     p.set_defaults(func=_run_evaluate)
 
 
@@ -77,7 +79,8 @@ def _run_evaluate_pretrained(args: argparse.Namespace) -> int:
     stem = Path(args.out) if args.out else Path(f"eval_{policy.name or 'pretrained'}")
     rows = evaluate_pretrained(args.pretrained, stem, episodes=args.episodes, seeds=args.seeds,
                                obs_noise=args.obs_noise, noise_unit=args.noise_unit, env_overrides=env_overrides,
-                               device=args.device, video=Path(args.video) if args.video else None)
+                               device=args.device, video=Path(args.video) if args.video else None,
+                               reference=not args.no_reference)
     print(markdown_table(rows))
     return 0
 
@@ -119,7 +122,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     rows = _load(EVALUATORS[kind])(
         path, episodes=args.episodes, seeds=args.seeds, obs_noise=args.obs_noise, noise_unit=args.noise_unit,
         env_overrides=env_overrides, device=args.device,
-        video=Path(args.video) if args.video else None, out_stem=Path(args.out) if args.out else None, **extra,
+        video=Path(args.video) if args.video else None, out_stem=Path(args.out) if args.out else None,
+        reference=not args.no_reference, **extra,
     )
     print(markdown_table(rows))
     return 0

@@ -222,3 +222,8 @@ def test_a_task_reward_only_run_is_not_labelled_amp(tmp_path):
     tr.train(max_iterations=1, progress=False)
     rows = evaluate_amp(tmp_path / "run", episodes=2, seeds=1, progress=False)
     assert rows[0]["Method"] == "PPO, task reward only (ours)"
+    assert (tmp_path / "run" / "eval_reference.md").exists()
+    # --no-reference: the policy's table only
+    assert main(["evaluate", str(tmp_path / "run"), "--episodes", "2", "--seeds", "1", "--no-reference",
+                 "--out", str(tmp_path / "bare")]) == 0
+    assert (tmp_path / "bare.md").exists() and not (tmp_path / "bare_reference.md").exists()

@@ -45,10 +45,10 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
                    obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
                    env_overrides: Optional[dict] = None, device: str = "auto", method: Optional[str] = None,
                    video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True,
-                   num_agents: Optional[Sequence[int]] = None) -> list[dict]:
+                   num_agents: Optional[Sequence[int]] = None, reference: bool = True) -> list[dict]:
     """Evaluate for each agent count and noise level; print progress, write ``<run>/eval.{csv,md}``
     (paper columns and SPEC §6 stage columns), and print and write the two reference controllers'
-    rows per agent count on the same seeds (``eval_reference.{csv,md}``)."""
+    rows per agent count on the same seeds (``eval_reference.{csv,md}``; ``reference=False`` skips them)."""
     path = resolve_checkpoint(run_or_checkpoint)
     device = resolve_device(device)
     ckpt = load_checkpoint(path, map_location=device)
@@ -74,12 +74,14 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
                           flush=True)
             conf = env.config
             rows += split_rows(n, method, conf.mass, conf.target_distance, float(level), stats)
-        ref += reference_rows(make_coop_env(cfg, min(episodes, MAX_EVAL_WORLDS), None, num_agents=n, **kwargs),
-                              n, episodes, seeds, progress)
+        if reference:
+            ref += reference_rows(make_coop_env(cfg, min(episodes, MAX_EVAL_WORLDS), None, num_agents=n, **kwargs),
+                                  n, episodes, seeds, progress)
     stem = Path(out_stem or path.parent / "eval")
     write_tables(rows, stem)
-    write_tables(ref, stem.with_name(stem.name + "_reference"))
-    print("Reference controllers (same seeds, nothing learnt):\n" + markdown_table(ref), flush=True)
+    if reference:
+        write_tables(ref, stem.with_name(stem.name + "_reference"))
+        print("Reference controllers (same seeds, nothing learnt):\n" + markdown_table(ref), flush=True)
     if video is not None:
         from ..common.video import record_video
 
