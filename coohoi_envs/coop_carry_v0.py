@@ -25,6 +25,7 @@ from pettingzoo.utils.conversions import parallel_to_aec, parallel_to_aec_wrappe
 
 from .config import CarryConfig
 from .faces.coop_common import INFO_KEYS, agent_info, agent_names, make_coop_config
+from .faces.core_face import CoreFace
 from .core import CarryCore, StepResult
 from .humanoid import NUM_DOF
 from .rendering.render import WorldRenderer
@@ -32,7 +33,7 @@ from .rendering.render import WorldRenderer
 __all__ = ["parallel_env", "env", "raw_env", "CoopCarryParallelEnv", "INFO_KEYS"]
 
 
-class CoopCarryParallelEnv(ParallelEnv, EzPickle):
+class CoopCarryParallelEnv(CoreFace, ParallelEnv, EzPickle):
     """N humanoids and one object in one MuJoCo world; kwargs are ``CarryConfig`` fields.
 
     Defaults are ``COOP_DEFAULTS`` (2 agents, long box 15–40 kg, scale 0.9–1.0, distances
@@ -77,11 +78,6 @@ class CoopCarryParallelEnv(ParallelEnv, EzPickle):
 
     def action_space(self, agent: str) -> gymnasium.spaces.Box:
         return self.action_spaces[agent]
-
-    @property
-    def obs_layout(self):
-        """Named slices of each agent's observation (the single-agent layout, SPEC §4)."""
-        return self.core.obs_layout
 
     def state(self) -> np.ndarray:
         """All agents' current observations concatenated in ``possible_agents`` order."""

@@ -18,6 +18,7 @@ from ..config import CarryConfig
 from ..core import REASONS, TERM_NAMES, CarryCore, StepResult
 from ..humanoid import NUM_DOF
 from ..rendering.render import WorldRenderer
+from .core_face import CoreFace
 from ..terms.stage_metrics import INFO_KEYS as STAGE_KEYS
 
 _REASON_NAMES = np.array(REASONS, dtype=object)
@@ -54,7 +55,7 @@ def _check_single_action(action: Any) -> np.ndarray:
     return a
 
 
-class CarryEnv(gym.Env, EzPickle):
+class CarryEnv(CoreFace, gym.Env, EzPickle):
     """Single-agent carry (``CooHOI-Carry-v0`` and per-category ids); kwargs are ``CarryConfig`` fields."""
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -69,18 +70,6 @@ class CarryEnv(gym.Env, EzPickle):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
         self.render_mode = self.config.render_mode
         self._renderer: Optional[WorldRenderer] = None
-
-    def set_start_mix(self, mix: dict) -> None:
-        """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
-        self.core.set_start_mix(mix)
-
-    def set_holding_target_scale(self, scale: float) -> None:
-        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
-        self.core.set_holding_target_scale(scale)
-
-    @property
-    def obs_layout(self):
-        return self.core.obs_layout
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -114,7 +103,7 @@ class CarryEnv(gym.Env, EzPickle):
             self._renderer = None
 
 
-class CarryVectorEnv(VectorEnv, EzPickle):
+class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
     """N carry worlds in one batched core (``gymnasium.make_vec(id, num_envs=N)``)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30, "autoreset_mode": AutoresetMode.SAME_STEP}
@@ -132,18 +121,6 @@ class CarryVectorEnv(VectorEnv, EzPickle):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
         self.render_mode = self.config.render_mode
         self._renderer: Optional[WorldRenderer] = None
-
-    def set_start_mix(self, mix: dict) -> None:
-        """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
-        self.core.set_start_mix(mix)
-
-    def set_holding_target_scale(self, scale: float) -> None:
-        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
-        self.core.set_holding_target_scale(scale)
-
-    @property
-    def obs_layout(self):
-        return self.core.obs_layout
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)

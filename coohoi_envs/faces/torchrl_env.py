@@ -30,6 +30,7 @@ from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from ..config import CarryConfig
+from .core_face import CoreFace
 from .coop_common import AGENT_PREFIX, INFO_KEYS, TERM_KEYS, make_coop_config
 from ..terms.stage_metrics import INFO_KEYS as STAGE_KEYS
 from ..core import CarryCore, StepResult
@@ -40,7 +41,7 @@ GROUP = AGENT_PREFIX  # "humanoid"
 _SCALAR_INFO = tuple(k for k in INFO_KEYS if k != "amp_obs")
 
 
-class CoopCarryTorchEnv(EnvBase):
+class CoopCarryTorchEnv(CoreFace, EnvBase):
     """B carry worlds with N humanoids each as one TorchRL env of batch size ``[B]``.
 
     Config: ``CarryConfig`` fields as kwargs (``COOP_DEFAULTS`` under them for N > 1, the
@@ -61,19 +62,6 @@ class CoopCarryTorchEnv(EnvBase):
         self._obs = np.zeros((num_worlds, self.n_agents, self.core.obs_dim), dtype=np.float32)
         self._info = {k: np.zeros((num_worlds, self.n_agents), np.float32) for k in _SCALAR_INFO}
         self._amp = np.zeros((num_worlds, self.n_agents, AMP_FEATURE_DIM), np.float32)
-
-    def set_start_mix(self, mix: dict) -> None:
-        """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
-        self.core.set_start_mix(mix)
-
-    def set_holding_target_scale(self, scale: float) -> None:
-        """Holding starts' target at ``scale`` of its drawn distance from now on (``CarryCore.set_holding_target_scale``)."""
-        self.core.set_holding_target_scale(scale)
-
-    @property
-    def obs_layout(self):
-        """Named slices of each agent's observation (SPEC §4)."""
-        return self.core.obs_layout
 
     # ------------------------------------------------------------------ specs
     def _make_specs(self) -> None:

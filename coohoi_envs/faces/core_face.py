@@ -1,0 +1,26 @@
+"""What every face hands straight to its batched core (``self.core``, a ``CarryCore``)."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+
+class CoreFace:
+    """Mixin: the curriculum knobs and the observation layout, passed through to ``self.core``."""
+
+    def set_start_mix(self, mix: Mapping[str, float]) -> None:
+        """Start mix {start type: probability} of every reset from now on (``CarryCore.set_start_mix``)."""
+        self.core.set_start_mix(mix)
+
+    def set_holding_target_scale(self, scale: float) -> None:
+        """Holding starts' target at ``scale`` of its drawn distance from now on
+        (``CarryCore.set_holding_target_scale``)."""
+        self.core.set_holding_target_scale(scale)
+
+    @property
+    def obs_layout(self):
+        """Named slices of each agent's observation (SPEC §4)."""
+        return self.core.obs_layout
+
+
+__all__ = ["CoreFace"]
