@@ -5,7 +5,10 @@ per start type, weighted by how many ended (an iteration's rate over 3 episodes 
 one over 30); minutes are the summed iteration times. Stochastic actions: the rates the trainer
 saw, not an evaluation (``coohoi evaluate`` for that).
 
-    python benchmarks/training_stages.py runs/carry --blocks 8
+    python benchmarks/training_stages.py runs/carry --blocks 8 [--png stages.png] [--compare runs/other ...]
+
+``--png``: the stage rates per start type against training minutes, one panel per start type,
+in blocks (``--blocks``) of the run and of each ``--compare`` run (dashed, same colours).
 """
 
 from __future__ import annotations
@@ -75,21 +78,59 @@ def markdown(table: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("run", type=Path, help="run directory (its metrics.csv), or the csv itself")
-    ap.add_argument("--blocks", type=int, default=8)
-    args = ap.parse_args()
-    path = args.run if args.run.suffix == ".csv" else args.run / "metrics.csv"
+def plot(runs: dict[str, list[dict]], path: Path) -> None:
+    """One panel per start type: each stage's rate against minutes, a line style per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(STARTS), figsize=(5 * len(STARTS), 3.6), sharey=True)
+    styles = ("-", "--", ":", "-.")
+    for ax, start in zip(axes, STARTS):
+        for (name, table), ls in zip(runs.items(), styles):
+            t = [r["minutes"] for r in table]
+            for k, st in enumerate(STAGES):
+                ax.plot(t, [r[f"{start}/{st}"] for r in table], ls, color=f"C{k}", label=f"{st} ({name})")
+        ax.set_title(f"{start} starts")
+        ax.set_xlabel("training minutes")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("share of ended episodes")
+    axes[-1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _read(run: Path) -> list[dict]:
+    path = run if run.suffix == ".csv" else run / "metrics.csv"
     if not path.exists():
         raise SystemExit(f"no metrics.csv at {path}: pass a run directory of `coohoi train`")
-    if args.blocks < 1:
-        raise SystemExit(f"--blocks must be >= 1, got {args.blocks}")
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     if not rows:
         raise SystemExit(f"{path} has no iterations yet")
-    print(markdown(block_rows(rows, args.blocks)))
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("run", type=Path, help="run directory (its metrics.csv), or the csv itself")
+    ap.add_argument("--blocks", type=int, default=8)
+    ap.add_argument("--png", type=Path, default=None, help="also plot the stage rates against minutes")
+    ap.add_argument("--compare", type=Path, nargs="*", default=[], help="more runs for the plot")
+    args = ap.parse_args()
+    if args.blocks < 1:
+        raise SystemExit(f"--blocks must be >= 1, got {args.blocks}")
+    table = block_rows(_read(args.run), args.blocks)
+    print(markdown(table))
+    if args.png:
+        runs = {args.run.name if args.run.name != "train" else args.run.parent.name: table}
+        for other in args.compare:
+            runs[other.name if other.name != "train" else other.parent.name] = block_rows(_read(other), args.blocks)
+        plot(runs, args.png)
+        print(f"wrote {args.png}")
 
 
 if __name__ == "__main__":
