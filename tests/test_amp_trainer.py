@@ -227,3 +227,17 @@ def test_a_task_reward_only_run_is_not_labelled_amp(tmp_path):
     assert main(["evaluate", str(tmp_path / "run"), "--episodes", "2", "--seeds", "1", "--no-reference",
                  "--out", str(tmp_path / "bare")]) == 0
     assert (tmp_path / "bare.md").exists() and not (tmp_path / "bare_reference.md").exists()
+
+
+def test_task_reward_only_skips_the_discriminator():
+    """w_S = 0: no style reward, so the discriminator is neither run nor trained (its updates were
+    ≈ half of an iteration's update time for nothing); w_S > 0 trains it."""
+    for w_style, trains in ((0.0, False), (0.5, True)):
+        tr = AmpTrainer(tiny(task_reward_weight=1.0, style_reward_weight=w_style))
+        before = [p.detach().clone() for p in tr.disc.parameters()]
+        m = tr.iteration()
+        moved = any(not torch.equal(a, b) for a, b in zip(before, tr.disc.parameters()))
+        assert moved == trains and (len(tr.replay) > 0) == trains
+        assert ("disc/loss" in m) == trains
+        if not trains:
+            assert m["reward/style"] == 0.0

@@ -207,9 +207,12 @@ class AmpTrainer:
 
         # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
         amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
-        with torch.no_grad(), self._autocast():
-            r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
         r_task = td.get(("next", GROUP, "reward"))
+        if self.style_on:
+            with torch.no_grad(), self._autocast():
+                r_style = style_reward(self.disc(amp), cfg.style_reward_scale).unsqueeze(-1)
+        else:  # task reward only: the discriminator is neither run nor trained
+            r_style = torch.zeros_like(r_task)
         td.set(("next", GROUP, "task_reward"), r_task)
         td.set(("next", GROUP, "style_reward"), r_style)
         td.set(("next", GROUP, "reward"), cfg.task_reward_weight * r_task + cfg.style_reward_weight * r_style)
@@ -233,7 +236,8 @@ class AmpTrainer:
 
         # normalisers: fixed during the iteration, folded in after it
         self.obs_norm.update(td.get((GROUP, "observation")))
-        self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
+        if self.style_on:
+            self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
 
         self.iteration_count += 1
         self.frames += cfg.frames_per_iteration
@@ -260,10 +264,15 @@ class AmpTrainer:
         self.env.set_start_mix(self.curriculum.mix())
         self.env.set_holding_target_scale(self.curriculum.target_scale)
 
+    @property
+    def style_on(self) -> bool:
+        """Whether the style reward counts (w_S > 0); without it the discriminator is skipped."""
+        return self.cfg.style_reward_weight > 0
+
     def _update(self, td: TensorDictBase, amp: torch.Tensor, ppo_step) -> tuple[dict, torch.Tensor, list]:
         """``num_epochs`` × minibatches of ``ppo_step(minibatch, stats)``, a discriminator step after
-        each; the policy AMP stacks then join the replay. Returns (stats, policy AMP rows, expert
-        AMP rows the discriminator saw)."""
+        each (when ``style_on``); the policy AMP stacks then join the replay. Returns (stats, policy
+        AMP rows, expert AMP rows the discriminator saw)."""
         flat = td.select(*self._ppo_keys).reshape(-1)  # (B*T) steps, each with the group's agents
         amp_policy = amp.reshape(-1, amp.shape[-1])  # every agent's transitions
         n = flat.shape[0]
@@ -275,8 +284,10 @@ class AmpTrainer:
             shuffled = flat[torch.randperm(n, device=self.device)]  # one gather an epoch; minibatches are views
             for start in range(0, n, size):
                 ppo_step(shuffled[start:start + size], stats)
-                expert_seen.append(self._disc_step(amp_policy, stats))
-        self._store_replay(amp_policy.detach())
+                if self.style_on:
+                    expert_seen.append(self._disc_step(amp_policy, stats))
+        if self.style_on:
+            self._store_replay(amp_policy.detach())
         return stats, amp_policy, expert_seen
 
     def _store_replay(self, amp_policy: torch.Tensor) -> None:

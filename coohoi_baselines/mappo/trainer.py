@@ -132,7 +132,8 @@ class MappoTrainer(AmpTrainer):
         if train_actor:
             self.policy.obs_norm.update(td.get(OBS))
         self.value.update_input_norm(td.get(OBS), td.get("state"))
-        self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
+        if self.style_on:
+            self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
 
         self.iteration_count += 1
         self.frames += cfg.frames_per_iteration
