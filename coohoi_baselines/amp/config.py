@@ -181,11 +181,15 @@ def _tiny() -> AmpConfig:
 
 def _cpu_curriculum() -> AmpConfig:
     """The cpu preset on issue 14's easy aligned task, with the start-mix curriculum (holding →
-    stand point → default starts) and 10-s episodes (a 1–3 m carry needs a few seconds)."""
+    stand point → default starts), 10-s episodes (a 1–3 m carry needs a few seconds) and the task
+    reward only: at equal frames and minutes (1.95 M, 31 min on one core) it learnt every
+    holding-start stage faster than AMP 0.5 / 0.5 (success 0.17 vs 0.01, falls 0.23 vs 0.48;
+    docs/benchmarks.md, session 6). The style reward: ``--set task_reward_weight=0.5 style_reward_weight=0.5``."""
     from coohoi_envs.config import PRESETS as ENV_PRESETS
 
     env = dict(ENV_PRESETS["easy_aligned"], max_episode_steps=300)
-    return replace(_cpu(), env_kwargs=env, curriculum=CurriculumConfig(enabled=True), total_frames=20_000_000)
+    return replace(_cpu(), env_kwargs=env, curriculum=CurriculumConfig(enabled=True), total_frames=20_000_000,
+                   task_reward_weight=1.0, style_reward_weight=0.0)
 
 
 PRESETS = {"paper": AmpConfig, "cpu": _cpu, "cpu-curriculum": _cpu_curriculum, "tiny": _tiny}
