@@ -57,6 +57,8 @@ def add_evaluate_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video", default=None, metavar="OUT.mp4",
                    help="also render two episodes of world 0 (all its agents)")
     p.add_argument("--out", default=None, help="table path stem (default <run>/eval → eval.csv, eval.md)")
+    p.add_argument("--stochastic", action="store_true",
+                   help="sample the policy's actions as in training (rows marked so; default: deterministic means)")
     p.add_argument("--no-reference", action="store_true",
                    help="skip the reference controllers (random actions, hold the start pose) on the same seeds")
     p.set_defaults(func=_run_evaluate)
@@ -80,7 +82,7 @@ def _run_evaluate_pretrained(args: argparse.Namespace) -> int:
     rows = evaluate_pretrained(args.pretrained, stem, episodes=args.episodes, seeds=args.seeds,
                                obs_noise=args.obs_noise, noise_unit=args.noise_unit, env_overrides=env_overrides,
                                device=args.device, video=Path(args.video) if args.video else None,
-                               reference=not args.no_reference)
+                               reference=not args.no_reference, stochastic=args.stochastic)
     print(markdown_table(rows))
     return 0
 
@@ -123,7 +125,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         path, episodes=args.episodes, seeds=args.seeds, obs_noise=args.obs_noise, noise_unit=args.noise_unit,
         env_overrides=env_overrides, device=args.device,
         video=Path(args.video) if args.video else None, out_stem=Path(args.out) if args.out else None,
-        reference=not args.no_reference, **extra,
+        reference=not args.no_reference, stochastic=args.stochastic, **extra,
     )
     print(markdown_table(rows))
     return 0

@@ -82,6 +82,33 @@ def test_untouched_box_on_its_target_succeeds_with_zero_precision(amp_run):
     assert rows[0]["Distance (m)"] == "0"
 
 
+def test_stochastic_evaluation_samples_and_is_labelled(amp_run):
+    """Deterministic evaluation applies the policy's mean; --stochastic samples around it (the
+    training-time behaviour), and its rows say so."""
+    from coohoi_baselines.amp.evaluate import evaluate_amp, load_policy
+    from coohoi_baselines.common.checkpoint import load_checkpoint
+    from coohoi_baselines.common.envs import make_env
+
+    policy, actor = load_policy(load_checkpoint(amp_run))
+    env = make_env("CooHOI-Carry-v0", 2, 1, "cpu", None, max_episode_steps=5)
+    gaps = {}
+    for stochastic in (False, True):
+        seen = []
+
+        def spy(td, seen=seen):
+            td = actor(td)
+            loc, _ = policy(td.get(("humanoid", "observation")))
+            seen.append((td.get(("humanoid", "action")) - loc).abs().max().item())
+            return td
+
+        run_episodes(env, spy, 2, seed=1, stochastic=stochastic)
+        gaps[stochastic] = max(seen)
+    assert gaps[False] < 1e-6 < 1e-3 < gaps[True]  # σ ≈ 0.055 around the mean
+    rows = evaluate_amp(amp_run, episodes=2, seeds=1, env_overrides=ON_OBJECT, device="cpu", progress=False,
+                        reference=False, stochastic=True)
+    assert rows[0]["Method"].endswith("(stochastic actions)")
+
+
 def test_unreachable_target_fails_every_episode(amp_run):
     from coohoi_baselines.amp.evaluate import evaluate_amp
 

@@ -32,7 +32,7 @@ def evaluate_amp(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int
                  obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
                  env_overrides: Optional[dict] = None, device: str = "auto", method: Optional[str] = None,
                  video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True,
-                 reference: bool = True) -> list[dict]:
+                 reference: bool = True, stochastic: bool = False) -> list[dict]:
     """Evaluate; write the paper-format table with the stage columns (SPEC §6) to
     ``<run>/eval.{csv,md}`` (or ``out_stem``), and print and write the two reference controllers'
     rows on the same seeds (``eval_reference.{csv,md}``). ``method`` names the row (default: from
@@ -45,13 +45,15 @@ def evaluate_amp(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: int
     if method is None:
         method = "CooHOI (AMP, ours)" if cfg.style_reward_weight > 0 else "PPO, task reward only (ours)"
     return evaluate_actor(actor, cfg.env_id, cfg.env_kwargs, Path(out_stem or path.parent / "eval"), episodes, seeds,
-                          obs_noise, noise_unit, env_overrides, device, method, video, progress, reference)
+                          obs_noise, noise_unit, env_overrides, device, method, video, progress, reference,
+                          stochastic)
 
 
 def evaluate_pretrained(name: str | Path, out_stem: Path, episodes: int = 1024, seeds: int = 4,
                         obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
                         env_overrides: Optional[dict] = None, device: str = "cpu",
-                        video: Optional[Path] = None, progress: bool = True, reference: bool = True) -> list[dict]:
+                        video: Optional[Path] = None, progress: bool = True, reference: bool = True,
+                        stochastic: bool = False) -> list[dict]:
     """``evaluate_amp`` for a shipped policy (``coohoi_baselines.pretrained``) on its own config."""
     from tensordict.nn import TensorDictModule
 
@@ -60,15 +62,18 @@ def evaluate_pretrained(name: str | Path, out_stem: Path, episodes: int = 1024, 
     policy = pretrained.load(name)
     actor = TensorDictModule(policy, in_keys=[("humanoid", "observation")], out_keys=[("humanoid", "action")])
     return evaluate_actor(actor, "CooHOI-Carry-v0", policy.env_kwargs, Path(out_stem), episodes, seeds, obs_noise,
-                          noise_unit, env_overrides, device, f"pretrained {policy.name}", video, progress, reference)
+                          noise_unit, env_overrides, device, f"pretrained {policy.name}", video, progress, reference,
+                          stochastic)
 
 
 def evaluate_actor(actor: Any, env_id: str, env_kwargs: dict, stem: Path, episodes: int = 1024, seeds: int = 4,
                    obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
                    env_overrides: Optional[dict] = None, device: Any = "cpu", method: str = "CooHOI (AMP, ours)",
-                   video: Optional[Path] = None, progress: bool = True, reference: bool = True) -> list[dict]:
+                   video: Optional[Path] = None, progress: bool = True, reference: bool = True,
+                   stochastic: bool = False) -> list[dict]:
     """The evaluation of ``evaluate_amp`` for any TorchRL actor writing ``("humanoid", "action")``
-    (``reference=False``: without the reference controllers' rows)."""
+    (``reference=False``: without the reference controllers' rows; ``stochastic``: sampled actions,
+    rows marked so — the issue's targets are for deterministic ones)."""
     device = resolve_device(device)
     kwargs = dict(env_kwargs)
     kwargs["init"] = "default"  # evaluate from standing starts, not motion-clip states (override: --env-set)
@@ -80,11 +85,11 @@ def evaluate_actor(actor: Any, env_id: str, env_kwargs: dict, stem: Path, episod
                        obs_noise_std=float(level) * noise_unit, **kwargs)
         stats = []
         for s in range(seeds):
-            stats.append(run_episodes(env, actor, episodes, seed=1000 + s))
+            stats.append(run_episodes(env, actor, episodes, seed=1000 + s, stochastic=stochastic))
             if progress:
                 print(f"  noise {level:g} seed {1000 + s}: SR {100 * stats[-1].success.mean():.2f}%", flush=True)
         conf = env.config
-        rows += split_rows(1, method, conf.mass, conf.target_distance, float(level), stats)
+        rows += split_rows(1, method + (" (stochastic actions)" if stochastic else ""), conf.mass, conf.target_distance, float(level), stats)
     write_tables(rows, stem)
     if reference:
         ref_env = make_env(env_id, min(episodes, MAX_EVAL_WORLDS), 1, device, None, **kwargs)

@@ -65,8 +65,9 @@ class EpisodeStats:
 
 @torch.no_grad()
 def run_episodes(env: Any, actor: Callable, episodes: int, seed: int,
-                 frame_hook: Optional[Callable[[], None]] = None) -> EpisodeStats:
-    """Run ``episodes`` complete episodes on ``env`` (batch size B) with deterministic actions."""
+                 frame_hook: Optional[Callable[[], None]] = None, stochastic: bool = False) -> EpisodeStats:
+    """Run ``episodes`` complete episodes on ``env`` (batch size B) with deterministic actions (the
+    policy's mean; ``stochastic``: sampled, as in training)."""
     B = env.batch_size[0]
     quota = np.full(B, episodes // B)
     quota[: episodes % B] += 1
@@ -74,7 +75,7 @@ def run_episodes(env: Any, actor: Callable, episodes: int, seed: int,
     torch.manual_seed(seed)
     td = env.reset()
     got: list[list[tuple]] = [[] for _ in range(B)]
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
+    with set_exploration_type(ExplorationType.RANDOM if stochastic else ExplorationType.DETERMINISTIC):
         while any(len(g) < q for g, q in zip(got, quota)):
             td = actor(td)
             td, nxt = env.step_and_maybe_reset(td)

@@ -45,7 +45,8 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
                    obs_noise: Sequence[float] = (0.0,), noise_unit: float = DEFAULT_NOISE_UNIT,
                    env_overrides: Optional[dict] = None, device: str = "auto", method: Optional[str] = None,
                    video: Optional[Path] = None, out_stem: Optional[Path] = None, progress: bool = True,
-                   num_agents: Optional[Sequence[int]] = None, reference: bool = True) -> list[dict]:
+                   num_agents: Optional[Sequence[int]] = None, reference: bool = True,
+                   stochastic: bool = False) -> list[dict]:
     """Evaluate for each agent count and noise level; print progress, write ``<run>/eval.{csv,md}``
     (paper columns and SPEC §6 stage columns), and print and write the two reference controllers'
     rows per agent count on the same seeds (``eval_reference.{csv,md}``; ``reference=False`` skips them)."""
@@ -68,12 +69,13 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
                 _, actor = load_shared_actor(ckpt, env.obs_layout, device)
             stats = []
             for s in range(seeds):
-                stats.append(run_episodes(env, actor, episodes, seed=1000 + s))
+                stats.append(run_episodes(env, actor, episodes, seed=1000 + s, stochastic=stochastic))
                 if progress:
                     print(f"  {n} agents, noise {level:g}, seed {1000 + s}: SR {100 * stats[-1].success.mean():.2f}%",
                           flush=True)
             conf = env.config
-            rows += split_rows(n, method, conf.mass, conf.target_distance, float(level), stats)
+            label = method + (" (stochastic actions)" if stochastic else "")
+            rows += split_rows(n, label, conf.mass, conf.target_distance, float(level), stats)
         if reference:
             ref += reference_rows(make_coop_env(cfg, min(episodes, MAX_EVAL_WORLDS), None, num_agents=n, **kwargs),
                                   n, episodes, seeds, progress)
