@@ -56,6 +56,31 @@ def test_single_agent_transfer_is_bit_exact(amp_run):
         assert torch.equal(tr.disc.state_dict()[k], v), k
 
 
+def test_init_from_a_shipped_policy_file_acts_like_it(amp_run, tmp_path):
+    """`coohoi train mappo --init POLICY`: the policy file's actor (normaliser included, sample
+    count kept) starts the shared actor; the discriminator, which a file lacks, starts fresh."""
+    from coohoi_baselines import pretrained
+
+    ckpt = load_checkpoint(amp_run)
+    path = pretrained.export(ckpt, tmp_path / "p.pt", "p", {}, {"command": "test"})
+    tr = MappoTrainer(preset("tiny", init=str(path), env_kwargs=dict(ENV)))
+    assert tr.cfg.net.actor_hidden == (24, 24)
+    assert float(tr.policy.obs_norm.count) == float(ckpt["models"]["policy"]["obs_norm.count"]) > 0
+    shipped = pretrained.load(path)
+    obs = tr.collector.env.reset().get(("humanoid", "observation"))  # (B, 2, 298)
+    obs = torch.cat((obs, obs + torch.randn_like(obs)))
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = tr.actor(_td(obs.clone()))["humanoid", "action"].clamp(-1, 1)
+    torch.testing.assert_close(a, shipped(obs.reshape(-1, obs.shape[-1])).reshape(a.shape), rtol=1e-4, atol=1e-5)
+    # no discriminator in the file: a fresh one of the preset's shape, not the AMP run's (20,)
+    assert tr.cfg.net.disc_hidden == preset("tiny").net.disc_hidden != (20,)
+    assert tr.disc.mlp[0].out_features == preset("tiny").net.disc_hidden[0]
+    from coohoi_envs.cli import main
+
+    assert main(["train", "mappo", "--init", str(tmp_path / "nothing.pt"), "--preset", "tiny",
+                 "--out", str(tmp_path / "m")]) == 2
+
+
 def test_one_parameter_set_serves_all_agents_and_ctde_inputs(amp_run):
     tr = MappoTrainer(preset("tiny", init=str(amp_run), env_kwargs=dict(ENV)))
     assert tr.n_agents == 2

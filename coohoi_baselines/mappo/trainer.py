@@ -78,9 +78,14 @@ class MappoTrainer(AmpTrainer):
             raise FileExistsError(f"{ckpt_path} exists: pass resume=True (--resume) to continue, or pick a new --out")
         init_ckpt = None
         if not cfg.from_scratch and not resuming:  # the single-agent skill: its shapes win over the preset's
-            init_ckpt = load_checkpoint(cfg.init, map_location=resolve_device(cfg.device))
-            if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
-                raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
+            from .. import pretrained
+
+            if pretrained.is_policy(cfg.init):  # a shipped policy (name or file): actor only
+                init_ckpt = pretrained.as_init_checkpoint(cfg.init, cfg.net.log_std_init)
+            else:
+                init_ckpt = load_checkpoint(cfg.init, map_location=resolve_device(cfg.device))
+                if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
+                    raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
             cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
         self._setup_runtime(cfg)
         self.n_agents = self.env.n_agents
@@ -94,7 +99,8 @@ class MappoTrainer(AmpTrainer):
         self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
         if init_ckpt is not None:
             self.policy.load_state_dict(init_ckpt["models"]["policy"])
-            self.disc.load_state_dict(init_ckpt["models"]["discriminator"])
+            if "discriminator" in init_ckpt["models"]:  # a policy file has none: it starts untrained
+                self.disc.load_state_dict(init_ckpt["models"]["discriminator"])
         self.actor = make_shared_actor(self.policy, cfg.net.distribution)
         self.critic = make_central_critic(self.value)
 

@@ -77,6 +77,7 @@ def export(checkpoint: dict[str, Any], path: Union[str, Path], name: str, env_kw
     blob = {
         "format": FORMAT, "name": name,
         "obs_mean": state["obs_norm.mean"].float().clone(), "obs_std": (var + eps).sqrt().float(),
+        "obs_count": float(state["obs_norm.count"]) if "obs_norm.count" in state else 0.0,
         "obs_clip": float(cfg["net"]["obs_clip"]), "activation": str(cfg["net"]["activation"]),
         "weights": weights, "env_kwargs": dict(env_kwargs), "card": dict(card),
     }
@@ -88,8 +89,7 @@ def export(checkpoint: dict[str, Any], path: Union[str, Path], name: str, env_kw
     return path
 
 
-def load(name: Union[str, Path]) -> PretrainedPolicy:
-    """A shipped policy by name (``available()``) or a policy file by path."""
+def _blob(name: Union[str, Path]) -> dict[str, Any]:
     p = Path(name)
     if not p.suffix:
         p = HERE / f"{name}.pt"
@@ -98,7 +98,43 @@ def load(name: Union[str, Path]) -> PretrainedPolicy:
     blob = torch.load(p, map_location="cpu", weights_only=True)
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"{p} is not a coohoi policy file (format {FORMAT!r})")
-    return PretrainedPolicy(blob).eval()
+    return blob
 
 
-__all__ = ["FORMAT", "PretrainedPolicy", "available", "export", "load"]
+def load(name: Union[str, Path]) -> PretrainedPolicy:
+    """A shipped policy by name (``available()``) or a policy file by path."""
+    return PretrainedPolicy(_blob(name)).eval()
+
+
+def is_policy(name: Union[str, Path]) -> bool:
+    """Whether ``name`` is a shipped policy's name or a policy file (not a trainer run or checkpoint)."""
+    try:
+        _blob(name)
+    except (ValueError, OSError, RuntimeError, EOFError):
+        return False
+    return True
+
+
+def as_init_checkpoint(name: Union[str, Path], log_std_init: float) -> dict[str, Any]:
+    """A policy file as the part of a trainer checkpoint that MAPPO's ``--init`` reads: the actor's
+    state dict (normaliser unfolded, its sample count kept so training refines rather than resets
+    it; fixed log-std ``log_std_init``, which the file does not hold) and the network config
+    fields of its shape. There is no discriminator in a policy file: it starts untrained."""
+    blob = _blob(name)
+    weights = blob["weights"]
+    state: dict[str, torch.Tensor] = {
+        "obs_norm.mean": blob["obs_mean"].double(),
+        "obs_norm.var": (blob["obs_std"].double() ** 2 - 1e-5).clamp_min(0.0),
+        # a file without a count: as if from a long run, so the first update does not overwrite it
+        "obs_norm.count": torch.tensor(float(blob.get("obs_count") or 1e6), dtype=torch.float64),
+        "log_std": torch.full((int(weights[-1].shape[0]),), float(log_std_init)),
+    }
+    for i in range(0, len(weights), 2):  # build_mlp: Linear at 0, 2, 4, ... with activations between
+        state[f"mlp.{i}.weight"], state[f"mlp.{i}.bias"] = weights[i].float(), weights[i + 1].float()
+    hidden = [int(w.shape[0]) for w in weights[0:-2:2]]
+    net = {"actor_hidden": hidden, "activation": str(blob["activation"]), "obs_clip": float(blob["obs_clip"]),
+           "distribution": "normal", "learn_log_std": False, "log_std_init": float(log_std_init)}
+    return {"kind": "pretrained", "config": {"net": net}, "models": {"policy": state}, "name": blob.get("name", "")}
+
+
+__all__ = ["FORMAT", "PretrainedPolicy", "as_init_checkpoint", "available", "export", "is_policy", "load"]
