@@ -85,10 +85,7 @@ class CoopCarryParallelEnv(CoreFace, ParallelEnv, EzPickle):
 
     # ------------------------------------------------------------------ episode
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None):
-        if seed is not None:
-            self.core.seed(seed)
-        self.core.reset()
-        res = self.core.compute()
+        res = self._restart(seed)
         self.agents = list(self.possible_agents)
         return self._observations(res), self._infos(res)
 

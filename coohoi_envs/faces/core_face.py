@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import Mapping, Optional
 
 
 class CoreFace:
@@ -16,6 +16,14 @@ class CoreFace:
         """Holding starts' target at ``scale`` of its drawn distance from now on
         (``CarryCore.set_holding_target_scale``)."""
         self.core.set_holding_target_scale(scale)
+
+    def _restart(self, seed: Optional[int]):
+        """New episodes in every world (the core's RNG reseeded first if ``seed`` is given); their
+        first ``StepResult``."""
+        if seed is not None:
+            self.core.seed(seed)
+        self.core.reset()
+        return self.core.compute()
 
     @property
     def obs_layout(self):

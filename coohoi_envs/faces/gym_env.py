@@ -73,10 +73,7 @@ class CarryEnv(CoreFace, gym.Env, EzPickle):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        if seed is not None:
-            self.core.seed(seed)
-        self.core.reset()
-        res = self.core.compute()
+        res = self._restart(seed)
         return res.obs[0, 0], world_info(res, 0, core=self.core)
 
     def step(self, action):
@@ -124,10 +121,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        if seed is not None:
-            self.core.seed(seed)
-        self.core.reset()
-        res = self.core.compute()
+        res = self._restart(seed)
         return res.obs[:, 0], self._infos(res)
 
     def step(self, actions):
