@@ -107,3 +107,21 @@ def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
     assert main(["export", str(run), "--name", "x", "--eval", str(tmp_path / "missing.md")]) == 2
     err = capsys.readouterr().err
     assert "RUN " in err and "no checkpoint there" in err and "--eval" in err and "Traceback" not in err
+
+
+def test_the_shipped_policy_loads_and_runs_on_its_own_config():
+    """The package's carry_easy file: weights_only loadable, (B, 298) → (B, 28) in [-1, 1], its
+    env_kwargs build the env, and its card says how it was made and how it did."""
+    import gymnasium as gym
+
+    assert "carry_easy" in pretrained.available()
+    pol = pretrained.load("carry_easy")
+    card = pol.card
+    assert card["command"].startswith("coohoi train amp --preset cpu-curriculum") and card["frames"] > 1_000_000
+    assert card["wall_minutes"] > 60 and any("Success Rate (%)" in t for t in card["evaluation"].values())
+    env = gym.make_vec("CooHOI-Carry-v0", num_envs=3, **dict(pol.env_kwargs, start_mix={"holding": 1.0}))
+    obs, _ = env.reset(seed=0)
+    a = pol(obs.astype(np.float32))
+    assert a.shape == (3, 28) and a.dtype == np.float32 and np.abs(a).max() <= 1.0
+    obs, *_ = env.step(a)
+    assert np.isfinite(obs).all()
