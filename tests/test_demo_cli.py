@@ -24,7 +24,7 @@ def test_cli_lists_commands_and_runs_demo(tmp_path, capsys):
     assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.5", "--width", "32", "--height", "24",
                      "--strip", str(tmp_path / "s.png"), "--strip-frames", "4"]) == 0
     assert "box above its resting height" in capsys.readouterr().out
-    strip, video = imageio.imread(tmp_path / "s.png"), imageio.mimread(tmp_path / "d.gif")
+    strip, video = imageio.v2.imread(tmp_path / "s.png"), imageio.mimread(tmp_path / "d.gif")
     assert strip.shape[:2] == (24, 4 * 32)  # four frames side by side: the first, ..., the last
     def close(a, b):  # the GIF's palette moves colours a little
         return np.abs(a.astype(float) - b[..., :3].astype(float)).mean() < 8
