@@ -56,7 +56,7 @@ def _new_config(args: argparse.Namespace) -> MappoConfig:
         from .. import pretrained
         from ..common.checkpoint import resolve_checkpoint
 
-        if not pretrained.is_policy(args.init):
+        if pretrained.policy_path(args.init) is None:
             try:
                 resolve_checkpoint(args.init)
             except FileNotFoundError:

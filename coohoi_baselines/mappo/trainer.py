@@ -80,12 +80,13 @@ class MappoTrainer(AmpTrainer):
         if not cfg.from_scratch and not resuming:  # the single-agent skill: its shapes win over the preset's
             from .. import pretrained
 
-            if pretrained.is_policy(cfg.init):  # a shipped policy (name or file): actor only
-                init_ckpt = pretrained.as_init_checkpoint(cfg.init, cfg.net.log_std_init)
-            else:
-                init_ckpt = load_checkpoint(cfg.init, map_location=resolve_device(cfg.device))
-                if init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
-                    raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
+            # one read: a shipped policy (name or file) gives the actor only, a trainer checkpoint everything
+            init_ckpt = load_checkpoint(pretrained.policy_path(cfg.init) or cfg.init,
+                                        map_location=resolve_device(cfg.device))
+            if pretrained.is_policy_blob(init_ckpt):
+                init_ckpt = pretrained.as_init_checkpoint(init_ckpt, cfg.net.log_std_init)
+            elif init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
+                raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
             cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
         self._setup_runtime(cfg)
         self.n_agents = self.env.n_agents

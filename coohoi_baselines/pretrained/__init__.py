@@ -13,13 +13,14 @@ commit, frames, wall time, evaluation table). No optimiser, replay, critic or wo
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 import torch
 from torch import nn
 
 FORMAT = "coohoi-policy/1"
+NORM_EPS = 1e-5  # RunningNorm's eps: std = sqrt(var + eps) when the normaliser is folded in
 HERE = Path(__file__).resolve().parent
 _ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
 
@@ -73,7 +74,7 @@ def export(checkpoint: dict[str, Any], path: Union[str, Path], name: str, env_kw
     weights = []
     for i in idx:
         weights += [state[f"mlp.{i}.weight"].float().clone(), state[f"mlp.{i}.bias"].float().clone()]
-    var, eps = state["obs_norm.var"], 1e-5
+    var, eps = state["obs_norm.var"], NORM_EPS
     blob = {
         "format": FORMAT, "name": name,
         "obs_mean": state["obs_norm.mean"].float().clone(), "obs_std": (var + eps).sqrt().float(),
@@ -89,42 +90,40 @@ def export(checkpoint: dict[str, Any], path: Union[str, Path], name: str, env_kw
     return path
 
 
-def _blob(name: Union[str, Path]) -> dict[str, Any]:
+def policy_path(name: Union[str, Path]) -> Optional[Path]:
+    """The file ``name`` stands for as a policy: a shipped policy's (a name without a suffix) or
+    an existing file; None when it is neither (a run directory, a missing name or file)."""
     p = Path(name)
     if not p.suffix:
         p = HERE / f"{name}.pt"
-    if not p.exists():
-        raise ValueError(f"no pretrained policy {str(name)!r}; shipped: {available() or 'none'}")
-    blob = torch.load(p, map_location="cpu", weights_only=True)
-    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-        raise ValueError(f"{p} is not a coohoi policy file (format {FORMAT!r})")
-    return blob
+    return p if p.is_file() else None
+
+
+def is_policy_blob(blob: Any) -> bool:
+    """Whether a loaded file is a policy file (not a trainer checkpoint)."""
+    return isinstance(blob, dict) and blob.get("format") == FORMAT
 
 
 def load(name: Union[str, Path]) -> PretrainedPolicy:
     """A shipped policy by name (``available()``) or a policy file by path."""
-    return PretrainedPolicy(_blob(name)).eval()
+    p = policy_path(name)
+    if p is None:
+        raise ValueError(f"no pretrained policy {str(name)!r}; shipped: {available() or 'none'}")
+    blob = torch.load(p, map_location="cpu", weights_only=True)
+    if not is_policy_blob(blob):
+        raise ValueError(f"{p} is not a coohoi policy file (format {FORMAT!r})")
+    return PretrainedPolicy(blob).eval()
 
 
-def is_policy(name: Union[str, Path]) -> bool:
-    """Whether ``name`` is a shipped policy's name or a policy file (not a trainer run or checkpoint)."""
-    try:
-        _blob(name)
-    except (ValueError, OSError, RuntimeError, EOFError):
-        return False
-    return True
-
-
-def as_init_checkpoint(name: Union[str, Path], log_std_init: float) -> dict[str, Any]:
-    """A policy file as the part of a trainer checkpoint that MAPPO's ``--init`` reads: the actor's
-    state dict (normaliser unfolded, its sample count kept so training refines rather than resets
-    it; fixed log-std ``log_std_init``, which the file does not hold) and the network config
+def as_init_checkpoint(blob: dict[str, Any], log_std_init: float) -> dict[str, Any]:
+    """A loaded policy file as the part of a trainer checkpoint that MAPPO's ``--init`` reads: the
+    actor's state dict (normaliser unfolded, its sample count kept so training refines rather than
+    resets it; fixed log-std ``log_std_init``, which the file does not hold) and the network config
     fields of its shape. There is no discriminator in a policy file: it starts untrained."""
-    blob = _blob(name)
     weights = blob["weights"]
     state: dict[str, torch.Tensor] = {
         "obs_norm.mean": blob["obs_mean"].double(),
-        "obs_norm.var": (blob["obs_std"].double() ** 2 - 1e-5).clamp_min(0.0),
+        "obs_norm.var": (blob["obs_std"].double() ** 2 - NORM_EPS).clamp_min(0.0),
         # a file without a count: as if from a long run, so the first update does not overwrite it
         "obs_norm.count": torch.tensor(float(blob.get("obs_count") or 1e6), dtype=torch.float64),
         "log_std": torch.full((int(weights[-1].shape[0]),), float(log_std_init)),
@@ -137,4 +136,5 @@ def as_init_checkpoint(name: Union[str, Path], log_std_init: float) -> dict[str,
     return {"kind": "pretrained", "config": {"net": net}, "models": {"policy": state}, "name": blob.get("name", "")}
 
 
-__all__ = ["FORMAT", "PretrainedPolicy", "as_init_checkpoint", "available", "export", "is_policy", "load"]
+__all__ = ["FORMAT", "NORM_EPS", "PretrainedPolicy", "as_init_checkpoint", "available", "export", "is_policy_blob",
+           "load", "policy_path"]
