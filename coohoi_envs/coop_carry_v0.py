@@ -67,9 +67,7 @@ class CoopCarryParallelEnv(CoreFace, ParallelEnv, EzPickle):
             a: gymnasium.spaces.Box(-1.0, 1.0, shape=(NUM_DOF,), dtype=np.float32) for a in self.possible_agents
         }
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, shape=(n * d,), dtype=np.float32)
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
-        self.render_mode = self.config.render_mode
-        self._renderer: Optional[WorldRenderer] = None
+        self._setup_rendering()
         self._obs = np.zeros((1, n, d), dtype=np.float32)
 
     # ------------------------------------------------------------------ spaces and layout

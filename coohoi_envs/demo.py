@@ -56,6 +56,14 @@ def write_strip(out: str, frames: list, count: int) -> None:
     imageio.imwrite(out, np.concatenate([frames[i] for i in picks], axis=1))
 
 
+def _write(env, out: str, frames: list, strip: Optional[str], strip_frames: int) -> None:
+    """A demo's video (and strip, if asked for) at the env's frame rate; closes the env."""
+    write_video(out, frames, env.metadata["render_fps"])
+    if strip:
+        write_strip(strip, frames, strip_frames)
+    env.close()
+
+
 def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360, seed: int = 0,
              mass: float = 5.0, strip: Optional[str] = None, strip_frames: int = 6) -> dict:
     """Run the scripted hold and write ``out`` (.mp4 or .gif), and ``strip_frames`` of its frames
@@ -86,10 +94,7 @@ def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360
         frames.append(env.render())
         if terminated or truncated:
             break
-    write_video(out, frames, env.metadata["render_fps"])
-    if strip:
-        write_strip(strip, frames, strip_frames)
-    env.close()
+    _write(env, out, frames, strip, strip_frames)
     return {"frames": len(frames), "box_height_max": max(heights), "box_height_end": heights[-1],
             "box_height_min": min(heights), "reward_held_mean": float(np.mean(held))}
 
@@ -114,10 +119,7 @@ def run_policy_demo(out: str, name: str, seconds: float = 8.0, width: int = 480,
         frames.append(env.render())
         if terminated or truncated:
             break
-    write_video(out, frames, env.metadata["render_fps"])
-    if strip:
-        write_strip(strip, frames, strip_frames)
-    env.close()
+    _write(env, out, frames, strip, strip_frames)
     stages = {k.removeprefix("stage_"): bool(v) for k, v in info.items() if k.startswith("stage_")}
     return {"frames": len(frames), "distance": float(info["distance_to_target"]), **stages}
 

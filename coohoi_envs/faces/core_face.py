@@ -17,6 +17,13 @@ class CoreFace:
         (``CarryCore.set_holding_target_scale``)."""
         self.core.set_holding_target_scale(scale)
 
+    def _setup_rendering(self) -> None:
+        """Render settings from the config, the frame rate from the core's control period; the
+        renderer itself is made on the first ``render()``."""
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
+        self.render_mode = self.config.render_mode
+        self._renderer = None  # a rendering.render.WorldRenderer once made
+
     def _restart(self, seed: Optional[int]):
         """New episodes in every world (the core's RNG reseeded first if ``seed`` is given); their
         first ``StepResult``."""

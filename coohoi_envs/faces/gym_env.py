@@ -67,9 +67,7 @@ class CarryEnv(CoreFace, gym.Env, EzPickle):
             raise ValueError(f"CarryEnv is single-agent; num_agents={self.config.num_agents} (use coop_carry_v0)")
         self.core = CarryCore(self.config, num_worlds=1)
         self.observation_space, self.action_space = _spaces(self.core)
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
-        self.render_mode = self.config.render_mode
-        self._renderer: Optional[WorldRenderer] = None
+        self._setup_rendering()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -115,9 +113,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
         self.single_observation_space, self.single_action_space = _spaces(self.core)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.core.dt))
-        self.render_mode = self.config.render_mode
-        self._renderer: Optional[WorldRenderer] = None
+        self._setup_rendering()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
