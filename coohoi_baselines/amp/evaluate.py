@@ -14,7 +14,8 @@ from coohoi_envs.humanoid import NUM_DOF
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
 from ..common.device import resolve_device
 from ..common.envs import env_id_kwargs, make_env
-from ..common.evaluation import MAX_EVAL_WORLDS, markdown_table, reference_rows, run_episodes, split_rows, write_tables
+from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, run_episodes,
+                                 split_rows, write_tables)
 from ..common.networks import PolicyNet, make_actor
 from .config import AmpConfig
 
@@ -89,7 +90,7 @@ def evaluate_actor(actor: Any, env_id: str, env_kwargs: dict, stem: Path, episod
             if progress:
                 print(f"  noise {level:g} seed {1000 + s}: SR {100 * stats[-1].success.mean():.2f}%", flush=True)
         conf = env.config
-        rows += split_rows(1, method + (" (stochastic actions)" if stochastic else ""), conf.mass, conf.target_distance, float(level), stats)
+        rows += split_rows(1, method_label(method, stochastic), conf.mass, conf.target_distance, float(level), stats)
     write_tables(rows, stem)
     if reference:
         ref_env = make_env(env_id, min(episodes, MAX_EVAL_WORLDS), 1, device, None, **kwargs)

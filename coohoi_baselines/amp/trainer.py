@@ -255,7 +255,8 @@ class AmpTrainer:
         mix = self.curriculum.update(rates, counts)
         self._apply_curriculum()
         out = {f"curriculum/{t}": p for t, p in mix.items()}
-        out.update({f"curriculum/competence_{k}": self.curriculum.state_dict()[k] for k in ("carry", "lift")})
+        out["curriculum/competence_carry"] = self.curriculum.carry
+        out["curriculum/competence_lift"] = self.curriculum.lift
         out["curriculum/holding_target_scale"] = self.curriculum.target_scale
         return out
 

@@ -63,6 +63,11 @@ class EpisodeStats:
                             self.start_type[mask])
 
 
+def method_label(method: str, stochastic: bool) -> str:
+    """A table row's method, marked when its actions were sampled rather than the policy's mean."""
+    return method + (" (stochastic actions)" if stochastic else "")
+
+
 @torch.no_grad()
 def run_episodes(env: Any, actor: Callable, episodes: int, seed: int,
                  frame_hook: Optional[Callable[[], None]] = None, stochastic: bool = False) -> EpisodeStats:

@@ -16,7 +16,8 @@ from coohoi_envs.humanoid import NUM_DOF
 from ..amp.evaluate import DEFAULT_NOISE_UNIT
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
 from ..common.device import resolve_device
-from ..common.evaluation import MAX_EVAL_WORLDS, markdown_table, reference_rows, run_episodes, split_rows, write_tables
+from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, run_episodes,
+                                 split_rows, write_tables)
 from ..common.networks import PolicyNet
 from .config import MappoConfig
 from .trainer import make_coop_env
@@ -74,8 +75,8 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
                     print(f"  {n} agents, noise {level:g}, seed {1000 + s}: SR {100 * stats[-1].success.mean():.2f}%",
                           flush=True)
             conf = env.config
-            label = method + (" (stochastic actions)" if stochastic else "")
-            rows += split_rows(n, label, conf.mass, conf.target_distance, float(level), stats)
+            rows += split_rows(n, method_label(method, stochastic), conf.mass, conf.target_distance, float(level),
+                               stats)
         if reference:
             ref += reference_rows(make_coop_env(cfg, min(episodes, MAX_EVAL_WORLDS), None, num_agents=n, **kwargs),
                                   n, episodes, seeds, progress)

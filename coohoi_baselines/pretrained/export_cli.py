@@ -34,7 +34,9 @@ def source_commit() -> Optional[str]:
                              timeout=10)
     except (OSError, subprocess.TimeoutExpired):
         return None
-    return out.stdout.strip() or None if out.returncode == 0 else None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() or None
 
 
 def cmd_export(args: argparse.Namespace) -> int:
