@@ -99,6 +99,13 @@ def action_map() -> ActionMap:
     return ActionMap(offset=offset, scale=scale, low=low, high=high)
 
 
+def standing_action() -> np.ndarray:
+    """The action whose PD targets are the default standing pose (every hinge at 0): knees and
+    elbows are 1-hinge joints whose action offset is the middle of their range (SPEC §2), so the
+    zero action bends them by ≈ 80° and this one does not. Float32 (28,)."""
+    return action_map().actions(np.zeros(NUM_DOF)).astype(np.float32)
+
+
 @lru_cache(maxsize=1)
 def standing_root_height() -> float:
     """Pelvis height at which the default pose's feet rest on the floor."""

@@ -29,7 +29,7 @@ def test_default_share_grows_with_carry_then_lift():
 
 
 def test_rates_are_smoothed_and_thin_iterations_ignored():
-    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.5))
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.5, widen_success=1.0))
     cur.update(rates(0.8, 0.0), {"holding": 50, "stand_point": 50})
     assert cur.carry == pytest.approx(0.4)
     cur.update(rates(0.0, 1.0), {"holding": 3, "stand_point": 50})  # 3 holding episodes: too few to count
@@ -41,9 +41,10 @@ def test_rates_are_smoothed_and_thin_iterations_ignored():
 
 
 def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():
-    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, target_scale_start=0.2, target_scale_step=0.3))
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, target_scale_start=0.2, target_scale_step=0.3,
+                                           widen_success=0.5))
     assert cur.target_scale == pytest.approx(0.2)
-    cur.update(rates(0.3, 0.0), {"holding": 50})  # below carry_success: stays
+    cur.update(rates(0.3, 0.0), {"holding": 50})  # below widen_success: stays
     assert cur.target_scale == pytest.approx(0.2)
     # success at 0.2 of the distance counts as 0.2 of the carry competence
     assert cur.mix() == pytest.approx(cur.mix(carry=0.3 * 0.2, lift=0.0))
@@ -60,10 +61,24 @@ def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():
     assert other.target_scale == 1.0
 
 
+def test_widening_has_its_own_threshold_below_the_mix_competence():
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, carry_success=0.5, widen_success=0.2))
+    cur.update(rates(0.25, 0.0), {"holding": 50})  # 0.25: the mix's competence is far from 0.5, yet it widens
+    assert cur.target_scale == pytest.approx(0.4)
+
+
+def test_a_stored_curriculum_without_widen_success_widens_where_it_did():
+    from coohoi_baselines.amp.config import AmpConfig
+
+    cfg = AmpConfig(curriculum={"enabled": True, "carry_success": 0.5})  # a session-6 checkpoint's dict
+    assert cfg.curriculum.widen_success == 0.5
+
+
 @pytest.mark.parametrize("kw, match", [
     ({"mix_start": {"holdin": 1.0}}, "unknown start type"),
     ({"mix_lifted": {"default": -1.0, "holding": 2.0}}, "must be finite, >= 0"),
     ({"carry_success": 0.0}, "carry_success must be in"),
+    ({"widen_success": 1.5}, "widen_success must be in"),
     ({"smoothing": 1.0}, "smoothing must be in"),
     ({"target_scale_start": 0.0}, "target_scale_start must be in"),
     ({"target_scale_step": 2.0}, "target_scale_step must be in"),

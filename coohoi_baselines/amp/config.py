@@ -95,7 +95,9 @@ class AmpConfig:
         if isinstance(self.net, dict):
             self.net = NetConfig(**self.net)
         if isinstance(self.curriculum, dict):
-            self.curriculum = CurriculumConfig(**self.curriculum)
+            # a stored curriculum from before widen_success widened at carry_success
+            stored = {"widen_success": self.curriculum.get("carry_success", 0.5), **self.curriculum}
+            self.curriculum = CurriculumConfig(**stored)
         positive = ("num_envs", "horizon", "num_epochs", "ppo_minibatch", "amp_minibatch", "replay_size",
                     "checkpoint_every", "total_frames")
         for name in positive:
@@ -188,7 +190,12 @@ def _cpu_curriculum() -> AmpConfig:
     from coohoi_envs.config import PRESETS as ENV_PRESETS
 
     env = dict(ENV_PRESETS["easy_aligned"], max_episode_steps=300)
-    return replace(_cpu(), env_kwargs=env, curriculum=CurriculumConfig(enabled=True), total_frames=20_000_000,
+    base = _cpu()
+    # the first policy stands (session 6: from default starts every policy fell within 1.1 s, where
+    # holding the standing pose stays up), and a quarter of the first starts are default starts
+    net = replace(base.net, init_action="standing")
+    curriculum = CurriculumConfig(enabled=True, mix_start={"holding": 0.375, "stand_point": 0.375, "default": 0.25})
+    return replace(base, env_kwargs=env, curriculum=curriculum, net=net, total_frames=20_000_000,
                    task_reward_weight=1.0, style_reward_weight=0.0)
 
 

@@ -15,7 +15,7 @@ default starts, and every start type keeps the share its mixes give it (nothing 
 Inside the holding starts a carry curriculum widens the carry: their target starts at
 ``target_scale_start`` of its drawn distance from the box (a put-down close to where the box is
 held) and moves out by ``target_scale_step`` each time the smoothed success from holding starts
-reaches ``carry_success``; that success is then measured afresh at the new distance. Success at a
+reaches ``widen_success``; that success is then measured afresh at the new distance. Success at a
 fraction of the distance counts as that fraction of the carry competence in the mix above.
 """
 
@@ -53,11 +53,14 @@ class CurriculumConfig:
     min_episodes: int = 8  # an iteration with fewer ended episodes of a start type leaves its rate as is
     target_scale_start: float = 0.2  # holding starts' first target distance, a fraction of the drawn one
     target_scale_step: float = 0.2  # how far it moves out once carrying at the current distance is learnt
+    # smoothed holding-start success at which the target moves out. Session 6 widened at
+    # carry_success (0.5): success plateaued at 0.2–0.25 and the distance never moved
+    widen_success: float = 0.2
 
     def __post_init__(self) -> None:
         for name in ("mix_start", "mix_carried", "mix_lifted"):
             setattr(self, name, _check_mix(name, getattr(self, name)))
-        for name in ("carry_success", "lift_rate"):
+        for name in ("carry_success", "lift_rate", "widen_success"):
             v = getattr(self, name)
             if not 0 < v <= 1:
                 raise ValueError(f"curriculum.{name} must be in (0, 1], got {v!r}")
@@ -84,7 +87,7 @@ class StartCurriculum:
         a = self.cfg.smoothing
         if counts.get("holding", 0) >= self.cfg.min_episodes:
             self.carry = a * self.carry + (1 - a) * float(rates["holding"]["success"])
-            if self.carry >= self.cfg.carry_success and self.target_scale < 1.0:
+            if self.carry >= self.cfg.widen_success and self.target_scale < 1.0:
                 self.target_scale = min(1.0, self.target_scale + self.cfg.target_scale_step)
                 self.carry = 0.0  # measured afresh at the longer carry
         if counts.get("stand_point", 0) >= self.cfg.min_episodes:

@@ -23,6 +23,19 @@ ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
 DISTRIBUTIONS = ("normal", "tanh_normal")
 
 
+def _standing_action(act_dim: int) -> torch.Tensor:
+    from coohoi_envs.humanoid import NUM_DOF, standing_action
+
+    if act_dim != NUM_DOF:
+        raise ValueError(f"init_action='standing' needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
+    return torch.as_tensor(standing_action())
+
+
+# the actor's initial mean action (its output bias): "zero" (AMP/ASE) or the default standing pose's
+# PD targets, so that the first policy stands where the zero action crouches (knees bent ≈ 80°)
+INIT_ACTIONS = {"zero": lambda act_dim: torch.zeros(act_dim), "standing": _standing_action}
+
+
 @dataclass
 class NetConfig:
     """Network sizes and the action distribution (plain data: stored in checkpoints)."""
@@ -35,6 +48,7 @@ class NetConfig:
     log_std_init: float = -2.9  # AMP/ASE: sigma = exp(-2.9) ~ 0.055, fixed
     learn_log_std: bool = False
     obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
+    init_action: str = "zero"  # the actor's initial mean action: a key of INIT_ACTIONS
 
     def __post_init__(self) -> None:
         for name in ("actor_hidden", "critic_hidden", "disc_hidden"):
@@ -46,6 +60,8 @@ class NetConfig:
             raise ValueError(f"activation={self.activation!r}; choose one of {sorted(ACTIVATIONS)}")
         if self.distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={self.distribution!r}; choose one of {DISTRIBUTIONS}")
+        if self.init_action not in INIT_ACTIONS:
+            raise ValueError(f"init_action={self.init_action!r}; choose one of {sorted(INIT_ACTIONS)}")
 
 
 def build_mlp(in_dim: int, hidden: Sequence[int], out_dim: int, activation: str = "relu") -> nn.Sequential:
@@ -67,7 +83,11 @@ class PolicyNet(nn.Module):
         self.obs_norm = obs_norm if obs_norm is not None else RunningNorm(obs_dim, clip=cfg.obs_clip)
         self.mlp = build_mlp(obs_dim, cfg.actor_hidden, act_dim, cfg.activation)
         nn.init.uniform_(self.mlp[-1].weight, -0.01, 0.01)  # small initial actions (AMP/ASE)
-        nn.init.zeros_(self.mlp[-1].bias)
+        bias = INIT_ACTIONS[cfg.init_action](act_dim)
+        if cfg.distribution == "tanh_normal":  # the mean is squashed: start from its pre-image
+            bias = torch.atanh(bias.clamp(-0.999, 0.999))
+        with torch.no_grad():
+            self.mlp[-1].bias.copy_(bias)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.log_std_init)), requires_grad=cfg.learn_log_std)
         self._means: Optional[list[torch.Tensor]] = None
 
