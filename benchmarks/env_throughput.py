@@ -21,10 +21,10 @@ import mujoco.batch
 import numpy as np
 
 import coohoi_envs  # noqa: F401
+from coohoi_envs.humanoid import standing_action
 
 
-STAND = np.zeros(28, np.float32)
-STAND[[9, 13]], STAND[[17, 24]] = 0.718, -0.718  # q* = 0: straight elbows and knees, the standing pose
+STAND = standing_action()  # q* = 0: straight elbows and knees, the standing pose
 
 
 def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 0) -> dict[str, float]:

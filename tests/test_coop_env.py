@@ -13,6 +13,7 @@ from pettingzoo.test.state_test import state_test
 import coohoi_envs  # noqa: F401  (registers the ids)
 from coohoi_envs import coop_carry_v0
 from coohoi_envs.faces.coop_common import INFO_KEYS, TERM_KEYS, TerminationReason
+from coohoi_envs.humanoid import standing_action
 
 # 40-step episodes keep PettingZoo's 1000-cycle loops short (random actions fall in ~15-30 steps)
 SHORT = dict(max_episode_steps=40)
@@ -125,8 +126,7 @@ def test_rewards_infos_and_shared_reward():
 def test_one_fall_ends_all_and_truncation():
     env = coop_carry_v0.parallel_env(num_agents=3)
     env.reset(seed=0)
-    stand = np.zeros(28)
-    stand[[9, 13]], stand[[17, 24]] = 0.718, -0.718  # straight elbows and knees
+    stand = standing_action()  # straight elbows and knees
     for _ in range(3):  # past the termination grace steps, everyone standing
         obs, rew, term, trunc, infos = env.step({a: stand for a in env.agents})
     assert len(env.agents) == 3 and not any(term.values())

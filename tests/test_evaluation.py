@@ -23,6 +23,7 @@ from coohoi_envs.config import CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
 from coohoi_envs.terms.observations import HUMANOID_STATE_DIM, TASK_DIM  # noqa: E402
 from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv  # noqa: E402
+from coohoi_envs.humanoid import standing_action  # noqa: E402
 
 TASK = slice(HUMANOID_STATE_DIM, HUMANOID_STATE_DIM + TASK_DIM)
 # the humanoid stands 6 m away: in a few control steps nothing can touch the box
@@ -34,8 +35,7 @@ PHYSICS = REASONS.index("physics")
 def stand(td):
     """Straight elbows and knees (the deterministic 'policy' of the env-level tests)."""
     B, N = td.batch_size[0], td.get(("humanoid", "observation")).shape[1]
-    a = torch.zeros(B, N, 28)
-    a[..., [9, 13]], a[..., [17, 24]] = 0.718, -0.718
+    a = torch.from_numpy(standing_action()).expand(B, N, 28).clone()
     td.set(("humanoid", "action"), a)
     return td
 

@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode
 
 import coohoi_envs  # noqa: F401  (registers the ids)
 from coohoi_envs.faces.gym_env import TERM_KEYS
+from coohoi_envs.humanoid import standing_action
 
 SPEC_INFO_KEYS = set(TERM_KEYS) | {"success", "distance_to_target", "amp_obs"}
 # check_env's soft checks that this env trips by design; any other warning fails the test
@@ -97,8 +98,7 @@ def test_vector_env_shapes_autoreset_and_seeding():
     assert venv.observation_space.shape == (4, 298) and venv.action_space.shape == (4, 28)
     obs, info = venv.reset(seed=11)
     assert obs.shape == (4, 298) and info["amp_obs"].shape == (4, 105)
-    zeros = np.zeros((4, 28), np.float32)
-    zeros[:, [9, 13]], zeros[:, [17, 24]] = 0.718, -0.718  # straight elbows and knees: stands a while
+    zeros = np.tile(standing_action(), (4, 1))  # straight elbows and knees: stands a while
     for t in range(5):
         obs, rew, term, trunc, info = venv.step(zeros)
         assert rew.shape == (4,) and term.dtype == bool

@@ -8,6 +8,7 @@ import coohoi_envs  # noqa: F401
 from coohoi_envs.config import CarryConfig
 from coohoi_envs.core import CarryCore
 from coohoi_envs.objects import ObjectPool, TableParams
+from coohoi_envs.humanoid import standing_action
 
 
 def test_pool_variants_differ_beyond_a_uniform_scale():
@@ -34,8 +35,7 @@ def test_worlds_carry_their_own_variant_and_rest_on_it(category):
         np.testing.assert_allclose(m.body_mass[core.idx.object_body], core.mass[w])
     rest = core.pool.rest_height[core.variant] * core.scale
     np.testing.assert_allclose(core._xpos[:, core.idx.object_body, 2], rest, atol=1e-9)
-    hold = np.zeros((core.B, core.A, 28))
-    hold[..., [9, 13]], hold[..., [17, 24]] = 0.718, -0.718
+    hold = np.broadcast_to(standing_action(), (core.B, core.A, 28)).copy()
     for _ in range(20):
         res = core.step(hold)
     z = core._xpos[:, core.idx.object_body, 2]
