@@ -21,7 +21,7 @@ from .config import START_TYPES, CarryConfig, check_holding_target_scale, start_
 from .cpus import usable_cpu_count
 from .humanoid import NUM_DOF, action_map, standing_root_height
 from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
-from .objects.pool import GEOM_FIELDS
+from .objects.world_params import ObjectWorldParams
 from .starts.resets import EpisodeDraw, sample_episode
 from .rotations import quat_from_yaw
 from .scene import build_scene
@@ -30,7 +30,6 @@ from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-expo
 
 START_RETRIES = 3  # redraws of a start rejected for penetration before it becomes a default start
 MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start
-_UNSCALED_FIELDS = ("geom_quat",)  # per-world geometry fields that a uniform scale leaves alone
 
 
 def _object_pool(cfg: CarryConfig) -> ObjectPool:
@@ -85,12 +84,10 @@ class CarryCore:
         self._amap = action_map()
         self._root_z = standing_root_height()
 
-        # per-world model fields: object dimensions (pool variant), scale and mass; the target
-        # marker's geoms mirror the object's
-        self._geoms = np.concatenate((self.idx.object_geoms, self.idx.target_geoms))
-        self._geom_fields = {f: b.expand(f) for f in GEOM_FIELDS}
-        self._body_mass, self._body_inertia = b.expand("body_mass"), b.expand("body_inertia")
-        self._body_ipos, self._body_iquat = b.expand("body_ipos"), b.expand("body_iquat")
+        # per-world model fields: object dimensions (pool variant), scale and mass, and the constants
+        # MuJoCo derives from them; the target marker's geoms mirror the object's
+        self._object_params = ObjectWorldParams(b, self.model, self.pool, self.idx.object_body,
+                                                np.concatenate((self.idx.object_geoms, self.idx.target_geoms)))
         if len(self.asset.handles) < 1:
             raise ValueError(f"object {self.asset.name!r} has no handles")
 
@@ -206,7 +203,7 @@ class CarryCore:
             if rows.size:
                 starts.append((code, build(self, d, rows)))
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._apply_object_params(ids, variant, d.scale, d.mass)
+        self._object_params.write(ids, variant, d.scale, d.mass)
         self.variant[ids] = variant
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
         self.target_pos[ids], self.target_quat[ids] = d.target_pos, d.target_quat
@@ -278,21 +275,6 @@ class CarryCore:
         self._grip[ids] = pool.grip_points[v, h] * sc[..., None]
         self._bbox_c[ids] = self._bbox_center[v[:, 0]] * sc[:, 0]
         self._bbox_e[ids] = pool.half_extents[v[:, 0]] * sc[:, 0]
-
-    def _apply_object_params(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
-        """Write each world's object dimensions, scale and mass as its own model fields."""
-        pool, g = self.pool, self._geoms
-        for f in GEOM_FIELDS:
-            base = pool.geom[f][variant]  # (n, G, ...)
-            if f not in _UNSCALED_FIELDS:
-                base = base * scale.reshape((-1,) + (1,) * (base.ndim - 1))
-            self._geom_fields[f][ids[:, None], g] = np.concatenate((base, base), axis=1)  # object, target
-        ob = self.idx.object_body
-        self._body_mass[ids, ob] = mass
-        self._body_inertia[ids, ob] = pool.inertia_per_kg[variant] * (mass * scale**2)[:, None]
-        self._body_ipos[ids, ob] = pool.ipos[variant] * scale[:, None]
-        self._body_iquat[ids, ob] = pool.iquat[variant]
-        self.batch.set_const(ids)
 
     # ------------------------------------------------------------------ stepping
     def check_actions(self, actions: np.ndarray) -> np.ndarray:
