@@ -6,6 +6,7 @@ for ``--seconds``. Printed per start type: % of worlds still up (no fall, SPEC �
 worlds whose box started lifted (bottom ≥ 5 cm, SPEC §5), % whose box is still lifted.
 
     PYTHONPATH=$PWD python benchmarks/start_stability.py --worlds 64 --seconds 1
+    PYTHONPATH=$PWD python benchmarks/start_stability.py --preset easy_aligned --seconds 10 --action-noise 0 0.01 0.055
     MUJOCO_GL=egl PYTHONPATH=$PWD python benchmarks/start_stability.py --pictures docs/images --starts default
 """
 
@@ -84,6 +85,8 @@ def main() -> None:
     ap.add_argument("--preset", default=None, choices=list(PRESETS),
                     help="a coohoi_envs.config.PRESETS name (default: the default config)")
     ap.add_argument("--reference-velocity-scale", type=float, default=None)
+    ap.add_argument("--action-noise", type=float, nargs="+", default=[0.0], metavar="SIGMA",
+                    help="Gaussian action noise std(s) around the held pose (exploration: AMP's 0.055)")
     ap.add_argument("--pictures", type=Path, default=None,
                     help="also render docs pictures (one per start type, the aligned layout) into this folder")
     args = ap.parse_args()
@@ -98,16 +101,16 @@ def main() -> None:
         config["reference_velocity_scale"] = args.reference_velocity_scale
     print(f"hold the start pose for {args.seconds:g} s, {args.worlds} worlds, box 2-5 kg, seed {args.seed}"
           + (f", preset {args.preset}" if args.preset else "") + (f", {config}" if config else ""))
-    print(f"| start type | % up at {args.seconds:g} s | % box lifted at start | % of those still lifted "
-          f"| % starts of that type | s |")
-    print("|---|---|---|---|---|---|")
+    print(f"| start type | action noise σ | % up at {args.seconds:g} s | mean s up | % box lifted at start "
+          f"| % of those still lifted | % starts of that type | s |")
+    print("|---|---|---|---|---|---|---|---|")
     for start in args.starts:
-        t0 = time.perf_counter()
-        r = start_stability(start, args.worlds, args.seconds, args.seed, **config)
-        kept = "–" if np.isnan(r["box_kept"]) else f"{100 * r['box_kept']:.0f}"
-        print(f"| {start} | {100 * r['up']:.0f} | {100 * r['lifted_at_start']:.0f} | {kept} "
-              f"| {100 * r['start_type_share']:.0f} | {time.perf_counter() - t0:.1f} |")
-
+        for sigma in args.action_noise:
+            t0 = time.perf_counter()
+            r = start_stability(start, args.worlds, args.seconds, args.seed, action_noise=sigma, **config)
+            kept = "–" if np.isnan(r["box_kept"]) else f"{100 * r['box_kept']:.0f}"
+            print(f"| {start} | {sigma:g} | {100 * r['up']:.0f} | {r['seconds_up']:.2f} | {100 * r['lifted_at_start']:.0f} "
+                  f"| {kept} | {100 * r['start_type_share']:.0f} | {time.perf_counter() - t0:.1f} |", flush=True)
 
 if __name__ == "__main__":
     main()
