@@ -42,7 +42,7 @@ def test_rates_are_smoothed_and_thin_iterations_ignored():
 
 def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():
     cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, target_scale_start=0.2, target_scale_step=0.3,
-                                           widen_success=0.5))
+                                           widen_success=0.5, widen_min_episodes=0))
     assert cur.target_scale == pytest.approx(0.2)
     cur.update(rates(0.3, 0.0), {"holding": 50})  # below widen_success: stays
     assert cur.target_scale == pytest.approx(0.2)
@@ -62,9 +62,17 @@ def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():
 
 
 def test_widening_has_its_own_threshold_below_the_mix_competence():
-    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, carry_success=0.5, widen_success=0.2))
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, carry_success=0.5, widen_success=0.2,
+                                           widen_min_episodes=100))
+    cur.update(rates(0.25, 0.0), {"holding": 50})  # only 50 holding episodes at this distance: stays
+    assert cur.target_scale == pytest.approx(0.2)
     cur.update(rates(0.25, 0.0), {"holding": 50})  # 0.25: the mix's competence is far from 0.5, yet it widens
-    assert cur.target_scale == pytest.approx(0.4)
+    assert cur.target_scale == pytest.approx(0.4) and cur.episodes_at_scale == 0
+    cur.update(rates(0.9, 0.0), {"holding": 60})  # the count starts again at the new distance
+    assert cur.target_scale == pytest.approx(0.4) and cur.episodes_at_scale == 60
+    other = StartCurriculum(cur.cfg)
+    other.load_state_dict(cur.state_dict())
+    assert other.episodes_at_scale == 60
 
 
 def test_a_stored_curriculum_without_widen_success_widens_where_it_did():
@@ -79,6 +87,7 @@ def test_a_stored_curriculum_without_widen_success_widens_where_it_did():
     ({"mix_lifted": {"default": -1.0, "holding": 2.0}}, "must be finite, >= 0"),
     ({"carry_success": 0.0}, "carry_success must be in"),
     ({"widen_success": 1.5}, "widen_success must be in"),
+    ({"widen_min_episodes": -1}, "widen_min_episodes must be an int"),
     ({"smoothing": 1.0}, "smoothing must be in"),
     ({"target_scale_start": 0.0}, "target_scale_start must be in"),
     ({"target_scale_step": 2.0}, "target_scale_step must be in"),

@@ -15,7 +15,8 @@ default starts, and every start type keeps the share its mixes give it (nothing 
 Inside the holding starts a carry curriculum widens the carry: their target starts at
 ``target_scale_start`` of its drawn distance from the box (a put-down close to where the box is
 held) and moves out by ``target_scale_step`` each time the smoothed success from holding starts
-reaches ``widen_success``; that success is then measured afresh at the new distance. Success at a
+reaches ``widen_success`` after at least ``widen_min_episodes`` holding episodes at the current
+distance; that success is then measured afresh at the new distance. Success at a
 fraction of the distance counts as that fraction of the carry competence in the mix above.
 """
 
@@ -56,6 +57,10 @@ class CurriculumConfig:
     # smoothed holding-start success at which the target moves out. Session 6 widened at
     # carry_success (0.5): success plateaued at 0.2–0.25 and the distance never moved
     widen_success: float = 0.2
+    # holding episodes that must end at the current distance before it may move: the first
+    # iterations' ended episodes are the short ones, and a policy that drops the box right ahead
+    # "succeeds" at 0.2 of the distance (session 7: the target moved out at iteration 10 on them)
+    widen_min_episodes: int = 1000
 
     def __post_init__(self) -> None:
         for name in ("mix_start", "mix_carried", "mix_lifted"):
@@ -68,6 +73,8 @@ class CurriculumConfig:
             raise ValueError(f"curriculum.target_scale_start must be in (0, 1], got {self.target_scale_start!r}")
         if not 0 < self.target_scale_step <= 1:
             raise ValueError(f"curriculum.target_scale_step must be in (0, 1], got {self.target_scale_step!r}")
+        if not isinstance(self.widen_min_episodes, int) or self.widen_min_episodes < 0:
+            raise ValueError(f"curriculum.widen_min_episodes must be an int >= 0, got {self.widen_min_episodes!r}")
         if not 0 <= self.smoothing < 1:
             raise ValueError(f"curriculum.smoothing must be in [0, 1), got {self.smoothing!r}")
 
@@ -80,16 +87,20 @@ class StartCurriculum:
         self.carry = 0.0  # smoothed success rate from holding starts, at the current target scale
         self.lift = 0.0  # smoothed lifted rate from stand-point starts
         self.target_scale = cfg.target_scale_start  # holding starts' target distance, fraction of the drawn one
+        self.episodes_at_scale = 0  # holding episodes ended since the target scale last moved
 
     def update(self, rates: Mapping[str, Mapping[str, float]], counts: Mapping[str, int]) -> dict[str, float]:
         """Fold one iteration's per-start-type stage rates (fractions in [0, 1]) and ended-episode
         counts in; return the start mix for the next iteration."""
         a = self.cfg.smoothing
+        self.episodes_at_scale += int(counts.get("holding", 0))
         if counts.get("holding", 0) >= self.cfg.min_episodes:
             self.carry = a * self.carry + (1 - a) * float(rates["holding"]["success"])
-            if self.carry >= self.cfg.widen_success and self.target_scale < 1.0:
+            if (self.carry >= self.cfg.widen_success and self.target_scale < 1.0
+                    and self.episodes_at_scale >= self.cfg.widen_min_episodes):
                 self.target_scale = min(1.0, self.target_scale + self.cfg.target_scale_step)
                 self.carry = 0.0  # measured afresh at the longer carry
+                self.episodes_at_scale = 0
         if counts.get("stand_point", 0) >= self.cfg.min_episodes:
             self.lift = a * self.lift + (1 - a) * float(rates["stand_point"]["lifted"])
         return self.mix()
@@ -105,12 +116,15 @@ class StartCurriculum:
                 + p_carry * ((1 - p_lift) * c.mix_carried[k] + p_lift * c.mix_lifted[k]) for k in START_KINDS}
 
     def state_dict(self) -> dict[str, float]:
-        return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale}
+        return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale,
+                "episodes_at_scale": self.episodes_at_scale}
 
     def load_state_dict(self, state: Mapping[str, float]) -> None:
         self.carry, self.lift = float(state["carry"]), float(state["lift"])
         # a run stored before the carry curriculum trained at the drawn distance
         self.target_scale = float(state.get("target_scale", 1.0))
+        # a run stored before the episode count: its distance had been trained on
+        self.episodes_at_scale = int(state.get("episodes_at_scale", self.cfg.widen_min_episodes))
 
 
 __all__ = ["CurriculumConfig", "START_KINDS", "StartCurriculum"]

@@ -12,6 +12,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Iterator, Optional, Sequence
 
+import numpy as np
 import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
@@ -23,17 +24,23 @@ ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
 DISTRIBUTIONS = ("normal", "tanh_normal")
 
 
-def _standing_action(act_dim: int) -> torch.Tensor:
-    from coohoi_envs.humanoid import NUM_DOF, standing_action
+def _standing_action(act_dim: int, legs_only: bool = False) -> torch.Tensor:
+    from coohoi_envs.humanoid import DOF_NAMES, NUM_DOF, standing_action
 
     if act_dim != NUM_DOF:
-        raise ValueError(f"init_action='standing' needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
-    return torch.as_tensor(standing_action())
+        raise ValueError(f"a standing init_action needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
+    a = standing_action()
+    if legs_only:
+        a = a * np.array([n.split("_")[1] in ("hip", "knee", "ankle") for n in DOF_NAMES], dtype=np.float32)
+    return torch.as_tensor(a)
 
 
-# the actor's initial mean action (its output bias): "zero" (AMP/ASE) or the default standing pose's
-# PD targets, so that the first policy stands where the zero action crouches (knees bent ≈ 80°)
-INIT_ACTIONS = {"zero": lambda act_dim: torch.zeros(act_dim), "standing": _standing_action}
+# the actor's initial mean action (its output bias): "zero" (AMP/ASE: knees and elbows bent ≈ 80°,
+# the middle of their range); "standing": the default standing pose's PD targets, so that the
+# first policy stands; "standing_legs": standing legs, AMP's zero elsewhere — the elbows stay bent,
+# as holding starts need them (session 7: "standing" dropped the box from holding starts)
+INIT_ACTIONS = {"zero": lambda act_dim: torch.zeros(act_dim), "standing": _standing_action,
+                "standing_legs": lambda act_dim: _standing_action(act_dim, legs_only=True)}
 
 
 @dataclass
