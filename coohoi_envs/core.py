@@ -393,7 +393,8 @@ class CarryCore:
                 getattr(self, k)[...] = np.asarray(state["arrays"][k])
         for f, v in state["model"].items():  # per-world object geometry and mass, then constants
             self.batch.expand(f)[...] = np.asarray(v)
-        self.batch.set_const()
+        if self._object_params.restore_needs_set_const(state["model"]):  # snapshots from before the laws
+            self.batch.set_const()
         self.rng.bit_generator.state = state["rng"]
         self._noise_rng.bit_generator.state = state["noise_rng"]
         draws = state.get("draws")  # absent from snapshots older than the pre-sampled draws

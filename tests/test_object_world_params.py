@@ -67,3 +67,15 @@ def test_the_laws_are_refused_where_they_do_not_hold():
     assert params.fallback is not None
     params.write(np.arange(2), np.zeros(2, dtype=np.int64), np.array([0.9, 1.1]), np.array([2.0, 5.0]))
     assert batch.expanded("dof_invweight0") is not None
+
+
+def test_a_snapshot_restores_the_constants_bit_for_bit():
+    core = CarryCore(CarryConfig(**CONFIGS["box variants, wide mass and scale"]), num_worlds=6, seed=1)
+    core.reset()
+    state = core.get_state()
+    want = {f: np.array(core.batch.expanded(f)) for f in DERIVED_FIELDS}
+    core.reset()  # other draws
+    core.set_state(state)
+    for f in DERIVED_FIELDS:  # set_const would recompute them, equal only to ~1e-16
+        np.testing.assert_array_equal(core.batch.expanded(f), want[f], err_msg=f)
+    assert core._object_params.restore_needs_set_const({"geom_size"})  # a snapshot from before the laws

@@ -103,6 +103,13 @@ class ObjectWorldParams:
             rows["bvh"].append(d["bvh_aabb"][self._nodes].copy())
         return {k: np.array(v) for k, v in rows.items()}
 
+    def restore_needs_set_const(self, stored_fields) -> bool:
+        """Whether a snapshot of per-world model fields (``stored_fields``: their names) must be
+        followed by ``set_const``: not when it holds the derived constants themselves, which
+        restore bit for bit (``set_const`` recomputes them to the last bit otherwise, and a resumed
+        run would drift from the one it continues)."""
+        return self.fallback is not None or not set(DERIVED_FIELDS) <= set(stored_fields)
+
     def write(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         """Worlds ``ids`` get object ``variant`` (n,) at ``scale`` (n,) and ``mass`` (n,) kg."""
         self._write_primary(ids, variant, scale, mass)
