@@ -31,7 +31,7 @@ def _standing_action(act_dim: int, legs_only: bool = False) -> torch.Tensor:
         raise ValueError(f"a standing init_action needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
     a = standing_action()
     if legs_only:
-        a = a * np.array([n.split("_")[1] in ("hip", "knee", "ankle") for n in DOF_NAMES], dtype=np.float32)
+        a = a * np.array([any(j in n for j in ("hip", "knee", "ankle")) for n in DOF_NAMES], dtype=np.float32)
     return torch.as_tensor(a)
 
 

@@ -123,7 +123,8 @@ class ObjectWorldParams:
         d["body_invweight0"][ids, b] = base["invweight"][variant] / np.concatenate((m, m * s2), axis=1)
         # free joint: 3 translational dofs, then 3 rotational
         t, r = slice(0, 3), slice(3, 6)
-        inv, m0, length = base["dof_invweight"][variant], base["dof_M0"][variant], base["dof_length"][variant].copy()
+        # fancy indexing copies, so the scaling below leaves the bases alone
+        inv, m0, length = base["dof_invweight"][variant], base["dof_M0"][variant], base["dof_length"][variant]
         inv[:, t] /= m
         inv[:, r] /= m * s2
         m0[:, t] *= m

@@ -39,7 +39,7 @@ def start_stability(start: str, worlds: int = 64, seconds: float = 1.0, seed: in
     for t in range(steps):
         a = actions if action_noise == 0 else np.clip(actions + action_noise * rng.standard_normal(actions.shape), -1, 1)
         now = core.step(a).reason == REASONS.index("fall")
-        up_steps[now & ~fell] = t
+        up_steps[now & ~fell] = t + 1  # steps survived, the one it fell in included
         fell |= now
     kept = lifted0 & (bottom_height(core) >= LIFTED_BOTTOM)
     return {
