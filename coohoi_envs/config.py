@@ -81,6 +81,9 @@ class CarryConfig:
     # holding starts: the target at this fraction of its drawn offset from the box (a carry curriculum
     # starts near the box and widens; 1 = the drawn distance). Changeable with set_holding_target_scale.
     holding_target_scale: float = 1.0
+    # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
+    # short walks first; 1 = the drawn distance). Single-agent.
+    approach_scale: float = 1.0
     motion_set: Any = None  # reference starts: motion-set file, a MotionLibrary, or None (the bundled mix)
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
     # SPEC §5 reward: r_G = (w·(r_walk, r_held, r_lift, r_carry) + face_weight r_face) / sum of weights
@@ -93,6 +96,10 @@ class CarryConfig:
     success_radius: float = 0.2
     target_speed: float = 1.0  # v* of r_walk, m/s
     fall_head_height: float = 0.3
+    # a fall also when the pelvis is below this, m (0: SPEC §6's test alone). SPEC §6 misses a sit on
+    # the heels (pelvis ≈ 0.12 m, only the feet touching): session 7's policy "did not fall" by it.
+    # The pick-up clip's crouch, the lowest pose a carry needs, keeps the pelvis at 0.45 m.
+    fall_root_height: float = 0.3
     kick_height: float = 0.3
     kick_speed: float = 1.0
     termination_grace_steps: int = 2
@@ -157,8 +164,9 @@ class CarryConfig:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ValueError(f"reference_velocity_scale must be a finite number >= 0, got {v!r}")
         check_holding_target_scale(self.holding_target_scale)
+        check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
-                     "kick_speed", "obs_noise_std", "face_weight", "near_radius"):
+                     "kick_speed", "obs_noise_std", "face_weight", "near_radius", "fall_root_height"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -208,6 +216,15 @@ def check_holding_target_scale(scale: Any) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it."""
     if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
         raise ValueError(f"holding_target_scale must be a number in (0, 1], got {scale!r}")
+    return float(scale)
+
+
+def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
+    """``scale`` as a float in (0, 1], or a ValueError naming it (below 1 single-agent only)."""
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
+        raise ValueError(f"approach_scale must be a number in (0, 1], got {scale!r}")
+    if scale != 1 and num_agents > 1:
+        raise ValueError(f"approach_scale={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
     return float(scale)
 
 

@@ -17,12 +17,12 @@ import numpy as np
 
 from .terms import observations as obs_terms
 from .terms import fused_terms, stage_metrics
-from .config import START_TYPES, CarryConfig, check_holding_target_scale, start_probabilities
+from .config import START_TYPES, CarryConfig, check_approach_scale, check_holding_target_scale, start_probabilities
 from .cpus import usable_cpu_count
 from .humanoid import NUM_DOF, action_map, standing_root_height
 from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
 from .objects.world_params import ObjectWorldParams
-from .starts.resets import EpisodeDraw, sample_episode
+from .starts.resets import EpisodeDraw, bring_closer, sample_episode
 from .rotations import quat_from_yaw
 from .scene import build_scene
 from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
@@ -106,6 +106,7 @@ class CarryCore:
         self.seed(seed)
         self.set_start_mix(dict(zip(START_TYPES, config.start_probabilities())))
         self.holding_target_scale = config.holding_target_scale
+        self.approach_scale = config.approach_scale
         self.obs_dim = obs_terms.HUMANOID_STATE_DIM + obs_terms.TASK_DIM + int(config.observe_mass)
         self.obs_layout = obs_terms.observation_layout(config.observe_mass)
         self._all_worlds = np.arange(B)
@@ -156,6 +157,11 @@ class CarryCore:
         offset from the box (a carry curriculum: short carries first); running episodes go on."""
         self.holding_target_scale = check_holding_target_scale(scale)
 
+    def set_approach_scale(self, scale: float) -> None:
+        """Put the agent of every default start from now on at ``scale`` ∈ (0, 1] of its drawn
+        distance beyond the spawn clearance (an approach curriculum); running episodes go on."""
+        self.approach_scale = check_approach_scale(scale, self.A)
+
     @property
     def start_mix(self) -> dict:
         """The start mix in use: {start type: probability} (non-zero entries)."""
@@ -197,6 +203,7 @@ class CarryCore:
             types = np.asarray(_types, dtype=np.int8)
         else:
             types = self._start_types(n) if reference else np.zeros(n, dtype=np.int8)
+        bring_closer(d, np.flatnonzero(types == START_TYPES.index("default")), self.asset, self.approach_scale)
         starts = []  # (code, Start) of the worlds not starting by default
         for code, build in self._START_BUILDERS.items():
             rows = np.flatnonzero(types == code)

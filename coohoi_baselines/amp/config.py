@@ -192,9 +192,11 @@ def _cpu_curriculum() -> AmpConfig:
     env = dict(ENV_PRESETS["easy_aligned"], max_episode_steps=300)
     base = _cpu()
     # the first policy's legs stand (session 6: from default starts every policy fell within 1.1 s,
-    # where holding the standing pose stays up), and a quarter of the first starts are default starts
+    # where holding the standing pose stays up), and a quarter of the first starts are default starts,
+    # a step or two from the stand point at first (session 7's never walked the 0.35–2.5 m)
     net = replace(base.net, init_action="standing_legs")
-    curriculum = CurriculumConfig(enabled=True, mix_start={"holding": 0.375, "stand_point": 0.375, "default": 0.25})
+    curriculum = CurriculumConfig(enabled=True, mix_start={"holding": 0.375, "stand_point": 0.375, "default": 0.25},
+                                  approach_scale_start=0.2)
     return replace(base, env_kwargs=env, curriculum=curriculum, net=net, total_frames=20_000_000,
                    task_reward_weight=1.0, style_reward_weight=0.0)
 

@@ -18,6 +18,11 @@ held) and moves out by ``target_scale_step`` each time the smoothed success from
 reaches ``widen_success`` after at least ``widen_min_episodes`` holding episodes at the current
 distance; that success is then measured afresh at the new distance. Success at a
 fraction of the distance counts as that fraction of the carry competence in the mix above.
+
+Inside the default starts an approach curriculum does the same for the walk: the agent starts at
+``approach_scale_start`` of its drawn distance beyond the spawn clearance (a step or two from the
+stand point) and moves out by ``approach_scale_step`` each time the smoothed "reached" rate from
+default starts reaches ``widen_reached`` after ``widen_min_episodes`` default episodes there.
 """
 
 from __future__ import annotations
@@ -61,18 +66,25 @@ class CurriculumConfig:
     # iterations' ended episodes are the short ones, and a policy that drops the box right ahead
     # "succeeds" at 0.2 of the distance (session 7: the target moved out at iteration 10 on them)
     widen_min_episodes: int = 1000
+    # the approach curriculum (default starts; 1.0: the drawn distance from the start). Session 7's
+    # default starts never walked: the nearest began 0.35 m beyond the "reached" radius
+    approach_scale_start: float = 1.0
+    approach_scale_step: float = 0.2
+    widen_reached: float = 0.5  # smoothed reached rate from default starts at which the walk widens
 
     def __post_init__(self) -> None:
         for name in ("mix_start", "mix_carried", "mix_lifted"):
             setattr(self, name, _check_mix(name, getattr(self, name)))
-        for name in ("carry_success", "lift_rate", "widen_success"):
+        for name in ("carry_success", "lift_rate", "widen_success", "widen_reached"):
             v = getattr(self, name)
             if not 0 < v <= 1:
                 raise ValueError(f"curriculum.{name} must be in (0, 1], got {v!r}")
         if not 0 < self.target_scale_start <= 1:
             raise ValueError(f"curriculum.target_scale_start must be in (0, 1], got {self.target_scale_start!r}")
-        if not 0 < self.target_scale_step <= 1:
-            raise ValueError(f"curriculum.target_scale_step must be in (0, 1], got {self.target_scale_step!r}")
+        for name in ("target_scale_step", "approach_scale_start", "approach_scale_step"):
+            v = getattr(self, name)
+            if not 0 < v <= 1:
+                raise ValueError(f"curriculum.{name} must be in (0, 1], got {v!r}")
         if not isinstance(self.widen_min_episodes, int) or self.widen_min_episodes < 0:
             raise ValueError(f"curriculum.widen_min_episodes must be an int >= 0, got {self.widen_min_episodes!r}")
         if not 0 <= self.smoothing < 1:
@@ -88,6 +100,9 @@ class StartCurriculum:
         self.lift = 0.0  # smoothed lifted rate from stand-point starts
         self.target_scale = cfg.target_scale_start  # holding starts' target distance, fraction of the drawn one
         self.episodes_at_scale = 0  # holding episodes ended since the target scale last moved
+        self.reach = 0.0  # smoothed reached rate from default starts, at the current approach scale
+        self.approach_scale = cfg.approach_scale_start  # default starts' distance, fraction of the drawn one
+        self.episodes_at_approach = 0  # default episodes ended since the approach scale last moved
 
     def update(self, rates: Mapping[str, Mapping[str, float]], counts: Mapping[str, int]) -> dict[str, float]:
         """Fold one iteration's per-start-type stage rates (fractions in [0, 1]) and ended-episode
@@ -103,6 +118,14 @@ class StartCurriculum:
                 self.episodes_at_scale = 0
         if counts.get("stand_point", 0) >= self.cfg.min_episodes:
             self.lift = a * self.lift + (1 - a) * float(rates["stand_point"]["lifted"])
+        self.episodes_at_approach += int(counts.get("default", 0))
+        if counts.get("default", 0) >= self.cfg.min_episodes and "reached" in rates.get("default", {}):
+            self.reach = a * self.reach + (1 - a) * float(rates["default"]["reached"])
+            if (self.reach >= self.cfg.widen_reached and self.approach_scale < 1.0
+                    and self.episodes_at_approach >= self.cfg.widen_min_episodes):
+                self.approach_scale = min(1.0, self.approach_scale + self.cfg.approach_scale_step)
+                self.reach = 0.0  # measured afresh at the longer walk
+                self.episodes_at_approach = 0
         return self.mix()
 
     def mix(self, carry: Optional[float] = None, lift: Optional[float] = None) -> dict[str, float]:
@@ -117,7 +140,8 @@ class StartCurriculum:
 
     def state_dict(self) -> dict[str, float]:
         return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale,
-                "episodes_at_scale": self.episodes_at_scale}
+                "episodes_at_scale": self.episodes_at_scale, "reach": self.reach,
+                "approach_scale": self.approach_scale, "episodes_at_approach": self.episodes_at_approach}
 
     def load_state_dict(self, state: Mapping[str, float]) -> None:
         self.carry, self.lift = float(state["carry"]), float(state["lift"])
@@ -125,6 +149,10 @@ class StartCurriculum:
         self.target_scale = float(state.get("target_scale", 1.0))
         # a run stored before the episode count: its distance had been trained on
         self.episodes_at_scale = int(state.get("episodes_at_scale", self.cfg.widen_min_episodes))
+        # a run stored before the approach curriculum walked the drawn distance
+        self.reach = float(state.get("reach", 0.0))
+        self.approach_scale = float(state.get("approach_scale", 1.0))
+        self.episodes_at_approach = int(state.get("episodes_at_approach", self.cfg.widen_min_episodes))
 
 
 __all__ = ["CurriculumConfig", "START_KINDS", "StartCurriculum"]

@@ -250,7 +250,7 @@ class AmpTrainer:
     def _advance_curriculum(self, m: dict[str, float]) -> dict[str, float]:
         """Fold this iteration's per-start-type stage rates into the curriculum and set the start
         mix of the next resets; returns the mix and competences as metrics."""
-        rates = {t: {s: m[f"stages/{t}/{s}"] for s in ("success", "lifted")} for t in START_KINDS}
+        rates = {t: {s: m[f"stages/{t}/{s}"] for s in ("success", "lifted", "reached")} for t in START_KINDS}
         counts = {t: int(m[f"episodes/ended_{t}"]) for t in START_KINDS}
         mix = self.curriculum.update(rates, counts)
         self._apply_curriculum()
@@ -258,12 +258,15 @@ class AmpTrainer:
         out["curriculum/competence_carry"] = self.curriculum.carry
         out["curriculum/competence_lift"] = self.curriculum.lift
         out["curriculum/holding_target_scale"] = self.curriculum.target_scale
+        out["curriculum/competence_reach"] = self.curriculum.reach
+        out["curriculum/approach_scale"] = self.curriculum.approach_scale
         return out
 
     def _apply_curriculum(self) -> None:
         """The curriculum's start mix and holding-start target distance on the env's next resets."""
         self.env.set_start_mix(self.curriculum.mix())
         self.env.set_holding_target_scale(self.curriculum.target_scale)
+        self.env.set_approach_scale(self.curriculum.approach_scale)
 
     @property
     def style_on(self) -> bool:

@@ -17,6 +17,11 @@ class CoreFace:
         (``CarryCore.set_holding_target_scale``)."""
         self.core.set_holding_target_scale(scale)
 
+    def set_approach_scale(self, scale: float) -> None:
+        """Default starts' agent at ``scale`` of its drawn distance beyond the spawn clearance from
+        now on (``CarryCore.set_approach_scale``)."""
+        self.core.set_approach_scale(scale)
+
     def _setup_rendering(self) -> None:
         """Render settings from the config, the frame rate from the core's control period; the
         renderer itself is made on the first ``render()``."""

@@ -52,6 +52,23 @@ def facing_handle(asset: ObjectAsset, object_quat: np.ndarray, object_xy: np.nda
     return np.argmax(np.einsum("nhi,ni->nh", normals, to_agent), axis=1)
 
 
+def spawn_clearance(asset: ObjectAsset, scale: np.ndarray) -> np.ndarray:
+    """(n,) the closest a humanoid spawns to the object's centre at size ``scale``, m."""
+    return np.linalg.norm(asset.half_extents[:2]) * scale + MIN_CLEARANCE
+
+
+def bring_closer(d: EpisodeDraw, rows: np.ndarray, asset: ObjectAsset, scale: float) -> None:
+    """An approach curriculum: move the agents of ``rows`` (in place) along their line to the
+    object so that their distance beyond the spawn clearance is ``scale`` of the drawn one."""
+    if scale == 1.0 or rows.size == 0:
+        return
+    rel = d.agent_pos[rows] - d.object_pos[rows, None, :2]  # (k, A, 2)
+    dist = np.linalg.norm(rel, axis=-1, keepdims=True)
+    lo = spawn_clearance(asset, d.scale[rows])[:, None, None]
+    new = lo + scale * np.maximum(dist - lo, 0.0)
+    d.agent_pos[rows] = d.object_pos[rows, None, :2] + rel * (new / np.maximum(dist, 1e-9))
+
+
 def sample_episode(cfg: CarryConfig, asset: ObjectAsset, n: int, rng: np.random.Generator) -> EpisodeDraw:
     """Draw n episodes' initial conditions under ``cfg.layout`` and ``cfg.handle`` (SPEC §3)."""
     A = cfg.num_agents
@@ -71,8 +88,7 @@ def sample_episode(cfg: CarryConfig, asset: ObjectAsset, n: int, rng: np.random.
     t_dist = _uniform(rng, cfg.target_distance, n)
     t_yaw = _uniform(rng, cfg.target_yaw, n)
 
-    footprint = np.linalg.norm(asset.half_extents[:2]) * scale  # (n,)
-    dist = np.maximum(_uniform(rng, cfg.agent_distance, (n, A)), (footprint + MIN_CLEARANCE)[:, None])
+    dist = np.maximum(_uniform(rng, cfg.agent_distance, (n, A)), spawn_clearance(asset, scale)[:, None])
     if A == 1:
         base_dir = np.zeros((n, A))
         spread = np.pi

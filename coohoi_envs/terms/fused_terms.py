@@ -42,7 +42,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS = range(7)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE) = range(15)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT) = range(16)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -56,7 +56,7 @@ def pack_config(cfg) -> Settings:
                       cfg.face_backward, cfg.termination_grace_steps, cfg.max_episode_steps], dtype=np.int64)
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
-                       *cfg.task_weights, cfg.face_weight], dtype=np.float64)
+                       *cfg.task_weights, cfg.face_weight, cfg.fall_root_height], dtype=np.float64)
     return Settings(flags=flags, params=params)
 
 
@@ -306,7 +306,7 @@ def _carry_terms(worlds, with_rewards,
             terms[1, r, a] = r_held
             terms[4, r, a] = r_face
             rg[a] = params[P_W_WALK] * r_walk + params[P_W_HELD] * r_held + params[P_W_FACE] * r_face
-            hit = xpos[w, bodies[HEAD_INDEX], 2] < params[P_HEAD]
+            hit = xpos[w, bodies[HEAD_INDEX], 2] < params[P_HEAD] or rp[2] < params[P_ROOT]
             for k in range(ix.fall_contact.shape[1]):
                 hit = hit or sensor[w, ix.fall_contact[a, k]] > 0
             fallen = fallen or hit

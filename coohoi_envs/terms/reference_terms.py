@@ -165,7 +165,8 @@ def termination_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, np.
     """Per-world terminated flag and reason code (SPEC §6): one agent's fall ends the world."""
 
     cfg = core.cfg
-    fall = terminations.fallen(k.floor_contacts, k.body_pos[:, :, HEAD_INDEX, 2], cfg.fall_head_height).any(axis=1)
+    fall = terminations.fallen(k.floor_contacts, k.body_pos[:, :, HEAD_INDEX, 2], cfg.fall_head_height,
+                               k.body_pos[:, :, 0, 2], cfg.fall_root_height).any(axis=1)
     kick = terminations.kicked(k.obj_pos, k.obj_vel, cfg.kick_height, cfg.kick_speed)
     live = k.steps >= cfg.termination_grace_steps
     fall &= live

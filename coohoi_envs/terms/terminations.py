@@ -5,9 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 
-def fallen(floor_contacts: np.ndarray, head_height: np.ndarray, min_head_height: float = 0.3) -> np.ndarray:
-    """A body other than hands and feet touches the floor (contact counts (..., F)), or the head is low."""
-    return np.any(floor_contacts > 0, axis=-1) | (head_height < min_head_height)
+def fallen(floor_contacts: np.ndarray, head_height: np.ndarray, min_head_height: float = 0.3,
+           root_height: np.ndarray | None = None, min_root_height: float = 0.0) -> np.ndarray:
+    """A body other than hands and feet touches the floor (contact counts (..., F)), or the head is
+    low, or (``root_height`` given) the pelvis is below ``min_root_height``."""
+    out = np.any(floor_contacts > 0, axis=-1) | (head_height < min_head_height)
+    return out if root_height is None else out | (root_height < min_root_height)
 
 
 def kicked(object_pos: np.ndarray, object_vel: np.ndarray, max_height: float = 0.3, min_speed: float = 1.0) -> np.ndarray:
