@@ -5,9 +5,9 @@ import pytest
 from coohoi_baselines.amp.curriculum import CurriculumConfig, StartCurriculum
 
 
-def rates(carry: float, lift: float) -> dict:
+def rates(carry: float, lift: float, reached: float = 0.0) -> dict:
     return {"holding": {"success": carry, "lifted": 1.0}, "stand_point": {"success": 0.0, "lifted": lift},
-            "default": {"success": 0.0, "lifted": 0.0}}
+            "default": {"success": 0.0, "lifted": 0.0, "reached": reached}}
 
 
 def test_mix_is_the_start_mix_until_something_is_learnt_and_sums_to_one():
@@ -75,6 +75,28 @@ def test_widening_has_its_own_threshold_below_the_mix_competence():
     assert other.episodes_at_scale == 60
 
 
+def test_approach_curriculum_widens_the_default_start_distance_once_reaching_is_learnt():
+    cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.0, approach_scale_start=0.2,
+                                           approach_scale_step=0.4, widen_reached=0.5, widen_min_episodes=100))
+    assert cur.approach_scale == pytest.approx(0.2)
+    cur.update(rates(0.0, 0.0, reached=0.9), {"default": 50})  # 50 default episodes: too few to widen
+    assert cur.approach_scale == pytest.approx(0.2) and cur.reach == pytest.approx(0.9)
+    cur.update(rates(0.0, 0.0, reached=0.4), {"default": 60})  # enough episodes, below widen_reached
+    assert cur.approach_scale == pytest.approx(0.2)
+    cur.update(rates(0.0, 0.0, reached=0.6), {"default": 10})
+    assert cur.approach_scale == pytest.approx(0.6) and cur.reach == 0.0 and cur.episodes_at_approach == 0
+    assert cur.mix() == pytest.approx(cur.cfg.mix_start)  # the walk's distance does not move the mix
+    for _ in range(20):
+        cur.update(rates(0.0, 0.0, reached=1.0), {"default": 100})
+    assert cur.approach_scale == 1.0  # capped at the drawn distance
+    other = StartCurriculum(cur.cfg)
+    other.load_state_dict(cur.state_dict())
+    assert other.state_dict() == cur.state_dict()
+    other.load_state_dict({"carry": 0.1, "lift": 0.2})  # a checkpoint from before the approach curriculum
+    assert other.approach_scale == 1.0
+    assert StartCurriculum(CurriculumConfig(enabled=True)).approach_scale == 1.0  # off unless asked for
+
+
 def test_a_stored_curriculum_without_widen_success_widens_where_it_did():
     from coohoi_baselines.amp.config import AmpConfig
 
@@ -91,6 +113,8 @@ def test_a_stored_curriculum_without_widen_success_widens_where_it_did():
     ({"smoothing": 1.0}, "smoothing must be in"),
     ({"target_scale_start": 0.0}, "target_scale_start must be in"),
     ({"target_scale_step": 2.0}, "target_scale_step must be in"),
+    ({"approach_scale_start": 0.0}, "approach_scale_start must be in"),
+    ({"widen_reached": 0.0}, "widen_reached must be in"),
 ])
 def test_bad_config_is_a_clear_error(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -103,7 +127,8 @@ def _tiny_curriculum(**kw):
 
     env = {"max_episode_steps": 6, "agent_distance": (1.0, 2.0), "target_distance": (1.0, 2.0),
            "layout": "aligned", "handle": "facing"}
-    return preset("tiny", env_kwargs=env, seed=2, curriculum={"enabled": True, "smoothing": 0.0, "min_episodes": 1},
+    return preset("tiny", env_kwargs=env, seed=2, curriculum={"enabled": True, "smoothing": 0.0, "min_episodes": 1,
+                                                              "approach_scale_start": 0.4},
                   **kw)
 
 
@@ -124,6 +149,8 @@ def test_trainer_sets_the_mix_each_iteration_and_resumes_it(tmp_path):
     assert again.env.core.start_mix == pytest.approx(tr.env.core.start_mix)
     assert m["curriculum/holding_target_scale"] == tr.curriculum.target_scale
     assert again.env.core.holding_target_scale == tr.env.core.holding_target_scale == tr.curriculum.target_scale
+    assert m["curriculum/approach_scale"] == tr.curriculum.approach_scale
+    assert again.env.core.approach_scale == tr.env.core.approach_scale == tr.curriculum.approach_scale
 
 
 def test_curriculum_refuses_worker_collection():

@@ -123,6 +123,31 @@ def test_fallen_branch_and_grace_period():
     _assert_same(core)
 
 
+@pytest.mark.parametrize("min_root, falls", [(0.0, False), (0.3, False), (0.95, True)])
+def test_a_low_pelvis_is_a_fall(min_root, falls):
+    """``fall_root_height``: a default start stands with the pelvis at ≈ 0.88 m, so only a
+    threshold above that fells it; the compiled and numpy tests agree either way."""
+    core = CarryCore(CarryConfig(fall_root_height=min_root), num_worlds=4, seed=1)
+    core.reset()
+    core.steps[:] = core.cfg.termination_grace_steps
+    res = core.compute()
+    assert np.all(res.terminated == falls) and np.all((res.reason == 1) == falls)
+    _assert_same(core)
+
+
+def test_the_sit_on_the_heels_is_a_fall_only_with_the_pelvis_criterion():
+    """Session 7's policy sat with the pelvis ≈ 0.12 m above the floor and only its feet down:
+    SPEC §6's contact-and-head test passes that pose, the pelvis criterion does not."""
+    from coohoi_envs.terms.terminations import fallen
+
+    no_contact = np.zeros((3, 4))
+    head = np.array([0.75, 0.75, 1.5])  # sitting upright on the heels, and standing
+    pelvis = np.array([0.12, 0.29, 0.9])
+    assert not fallen(no_contact, head).any()
+    np.testing.assert_array_equal(fallen(no_contact, head, 0.3, pelvis, 0.3), [True, True, False])
+    np.testing.assert_array_equal(fallen(no_contact, head, 0.3, pelvis, 0.0), [False, False, False])
+
+
 def test_observation_noise_only_on_task_features():
     core = CarryCore(CarryConfig(obs_noise_std=0.1), num_worlds=16, seed=0)
     core.reset()

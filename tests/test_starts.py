@@ -213,6 +213,41 @@ def test_holding_target_scale_brings_the_target_nearer_the_held_box():
     assert env.core.holding_target_scale == 0.5
 
 
+def test_approach_scale_brings_default_starts_nearer_the_stand_point():
+    """The approach curriculum's knob: same draws, the agent on its line to the box at the given
+    fraction of its distance beyond the spawn clearance; other start types keep their placement."""
+    from coohoi_envs.starts.resets import spawn_clearance
+
+    def placement(scale, mix):
+        core = CarryCore(CarryConfig(start_mix=mix, **PRESETS["easy_aligned"]), num_worlds=16, seed=7)
+        if scale != 1.0:
+            core.set_approach_scale(scale)
+        core.reset()
+        r = core.idx.root_qpos[0]
+        rel = core._qpos[:, r : r + 2] - core._xpos[:, core.idx.object_body, :2]
+        return rel, spawn_clearance(core.asset, core.scale), core.start_type.copy()
+
+    full, lo, _ = placement(1.0, {"default": 1.0})
+    near, lo_near, _ = placement(0.25, {"default": 1.0})
+    np.testing.assert_allclose(lo_near, lo)
+    d_full, d_near = np.linalg.norm(full, axis=1), np.linalg.norm(near, axis=1)
+    assert np.all(d_full > lo + 0.05)  # the easy config's 1–3 m is beyond the clearance
+    np.testing.assert_allclose(d_near - lo, 0.25 * (d_full - lo), atol=1e-6)
+    np.testing.assert_allclose(near / d_near[:, None], full / d_full[:, None], atol=1e-6)  # same direction
+    held, _, types = placement(0.25, {"holding": 1.0})
+    held_full, _, _ = placement(1.0, {"holding": 1.0})
+    kept = types == CODE["holding"]
+    assert kept.any()
+    np.testing.assert_allclose(held[kept], held_full[kept], atol=1e-9)  # holding starts do not move
+    with pytest.raises(ValueError, match="approach_scale must be a number in"):
+        CarryCore(CarryConfig(), num_worlds=1).set_approach_scale(0.0)
+    with pytest.raises(ValueError, match="approach_scale=0.5 is single-agent"):
+        CarryConfig(num_agents=2, object="long_box", approach_scale=0.5)
+    env = gym.make_vec("CooHOI-Carry-v0", num_envs=2)
+    env.set_approach_scale(0.5)
+    assert env.core.approach_scale == 0.5
+
+
 def test_reference_and_holding_starts_stand_by_themselves():
     """SPEC §8 / issue 13: hold-the-pose PD keeps ≥ 90 % up for 1 s; holding keeps ≥ 90 % of boxes up."""
     ref = start_stability("reference", worlds=64, seconds=1.0, seed=0)
