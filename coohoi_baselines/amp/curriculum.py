@@ -91,6 +91,19 @@ class CurriculumConfig:
             raise ValueError(f"curriculum.smoothing must be in [0, 1), got {self.smoothing!r}")
 
 
+def _widen(cfg: CurriculumConfig, rate: float, scale: float, episodes: int, value: float, count: int,
+           threshold: float, step: float) -> tuple[float, float, int]:
+    """One iteration of a widening distance: the smoothed ``rate`` folds in ``value`` (when ``count``
+    episodes ended, at least ``min_episodes``); ``scale`` moves out by ``step`` once the rate reaches
+    ``threshold`` after ``widen_min_episodes`` episodes at it, and the rate is then measured afresh."""
+    episodes += count
+    if count >= cfg.min_episodes:
+        rate = cfg.smoothing * rate + (1 - cfg.smoothing) * float(value)
+        if rate >= threshold and scale < 1.0 and episodes >= cfg.widen_min_episodes:
+            return 0.0, min(1.0, scale + step), 0
+    return rate, scale, episodes
+
+
 class StartCurriculum:
     """Smoothed competences and the start mix they imply; plain data in ``state_dict``."""
 
@@ -107,25 +120,15 @@ class StartCurriculum:
     def update(self, rates: Mapping[str, Mapping[str, float]], counts: Mapping[str, int]) -> dict[str, float]:
         """Fold one iteration's per-start-type stage rates (fractions in [0, 1]) and ended-episode
         counts in; return the start mix for the next iteration."""
-        a = self.cfg.smoothing
-        self.episodes_at_scale += int(counts.get("holding", 0))
-        if counts.get("holding", 0) >= self.cfg.min_episodes:
-            self.carry = a * self.carry + (1 - a) * float(rates["holding"]["success"])
-            if (self.carry >= self.cfg.widen_success and self.target_scale < 1.0
-                    and self.episodes_at_scale >= self.cfg.widen_min_episodes):
-                self.target_scale = min(1.0, self.target_scale + self.cfg.target_scale_step)
-                self.carry = 0.0  # measured afresh at the longer carry
-                self.episodes_at_scale = 0
-        if counts.get("stand_point", 0) >= self.cfg.min_episodes:
-            self.lift = a * self.lift + (1 - a) * float(rates["stand_point"]["lifted"])
-        self.episodes_at_approach += int(counts.get("default", 0))
-        if counts.get("default", 0) >= self.cfg.min_episodes and "reached" in rates.get("default", {}):
-            self.reach = a * self.reach + (1 - a) * float(rates["default"]["reached"])
-            if (self.reach >= self.cfg.widen_reached and self.approach_scale < 1.0
-                    and self.episodes_at_approach >= self.cfg.widen_min_episodes):
-                self.approach_scale = min(1.0, self.approach_scale + self.cfg.approach_scale_step)
-                self.reach = 0.0  # measured afresh at the longer walk
-                self.episodes_at_approach = 0
+        c = self.cfg
+        self.carry, self.target_scale, self.episodes_at_scale = _widen(
+            c, self.carry, self.target_scale, self.episodes_at_scale, rates["holding"]["success"],
+            int(counts.get("holding", 0)), c.widen_success, c.target_scale_step)
+        if counts.get("stand_point", 0) >= c.min_episodes:
+            self.lift = c.smoothing * self.lift + (1 - c.smoothing) * float(rates["stand_point"]["lifted"])
+        self.reach, self.approach_scale, self.episodes_at_approach = _widen(
+            c, self.reach, self.approach_scale, self.episodes_at_approach, rates["default"].get("reached", 0.0),
+            int(counts.get("default", 0)), c.widen_reached, c.approach_scale_step)
         return self.mix()
 
     def mix(self, carry: Optional[float] = None, lift: Optional[float] = None) -> dict[str, float]:
