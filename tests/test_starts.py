@@ -15,7 +15,7 @@ from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.rotations import yaw_of
 from coohoi_envs.scripted.start_stability import start_stability
-from coohoi_envs.starts.builders import bottom_height, pre_grasp_frame
+from coohoi_envs.starts.builders import bottom_height, grip_frame, pre_grasp_frame
 
 CODE = {name: i for i, name in enumerate(START_TYPES)}
 
@@ -173,6 +173,28 @@ def test_stand_point_start_at_the_handle_hands_open_box_resting():
     # pre-grasp: hands below the shoulders, reached down towards the grip height
     hands = core._xpos[:, core.idx.body[0][list(HAND_INDEX)], 2]
     assert np.all(hands < 0.6)
+
+
+def test_grip_start_squeezes_the_resting_box_at_the_clip_size_and_stands():
+    """The lift's own start: the pick-up clip's last frame before the lift, hands pressed into the
+    faces (the clip's squeeze), box resting at the clip's size; PD holding the pose keeps it up."""
+    core = CarryCore(CarryConfig(start_mix={"grip": 1.0}, **PRESETS["easy_aligned"]), num_worlds=16, seed=3)
+    core.reset()
+    assert np.all(core.start_type == CODE["grip"])
+    lib = core.motions
+    g = grip_frame(lib)
+    assert g > pre_grasp_frame(lib)  # after the reach, before the lift
+    np.testing.assert_allclose(core._qpos[:, core.idx.dof_qpos[0]], np.broadcast_to(lib.qpos[g, 7:], (core.B, 28)))
+    np.testing.assert_allclose(core.scale, 1.0)  # the clip's 0.5 m box
+    np.testing.assert_allclose(bottom_height(core), 0.0, atol=1e-6)  # resting
+    clearance = core._hand_clearance(np.arange(core.B))
+    assert np.all(clearance < -0.009) and np.all(clearance > -0.03)  # squeezed in, as the clip is
+    root, _, _, _, stand = _geometry(core)
+    assert np.all(np.linalg.norm(root - stand, axis=1) < 0.31)
+    st = start_stability("grip", worlds=32, seconds=1.0, seed=0)
+    assert st["up"] >= 0.9 and st["lifted_at_start"] == 0.0, st
+    with pytest.raises(ValueError, match="grip starts need a single agent"):
+        CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"grip": 1.0}), num_worlds=1)
 
 
 def test_holding_start_box_squeezed_and_lifted_at_rest():

@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping, Optional
 
-START_KINDS = ("default", "stand_point", "holding")
+START_KINDS = ("default", "stand_point", "holding", "grip")  # grip: none unless a mix asks for it
 
 
 def _check_mix(name: str, mix: Mapping[str, float]) -> dict[str, float]:

@@ -1,2 +1,2 @@
 """Where an episode begins: episode draws, the curriculum start builders (reference, stand point,
-holding) and their stability check."""
+holding, grip) and their stability check."""

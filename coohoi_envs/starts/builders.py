@@ -1,11 +1,13 @@
 """Curriculum starts (docs/env.md "Task layouts and starts"): where an episode begins.
 
-Four start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
+Five start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
 
 - ``default``: standing at rest at the drawn position and heading (SPEC §3);
 - ``reference``: a random motion-library frame (``reference_init``), velocities × ``reference_velocity_scale``;
 - ``stand_point``: at the drawn handle, facing it, in the pick-up clip's pre-grasp pose (crouched,
   hands open beside the grip faces), box resting, at rest — the start of the lift;
+- ``grip``: as ``stand_point``, in the pick-up clip's last frame before the lift (hands squeezed
+  into the grip faces, box still resting, at the clip's size) — the start of the lift alone;
 - ``holding``: a carry-clip frame with the box squeezed between the hands and lifted, at rest
   (zero velocities: at the clip's walking speed, frozen PD targets drop the box) — the start of the carry.
 
@@ -29,6 +31,7 @@ from .resets import EpisodeDraw
 from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
 
 PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far outside the grip faces
+GRIP_DEPTH = 0.01  # m: a grip frame has both hand spheres at least this far into the grip faces
 HAND_CLEARANCE = 0.01  # m: stand-point starts keep the hands this far outside the box's side faces
 PICK_UP_TAG = "pick_up"
 
@@ -39,19 +42,30 @@ def hand_radius() -> float:
     return float(humanoid_model().geom("right_hand").size[0])
 
 
-_PRE_GRASP: "weakref.WeakKeyDictionary[object, int]" = weakref.WeakKeyDictionary()
+_FRAMES: "weakref.WeakKeyDictionary[object, dict]" = weakref.WeakKeyDictionary()
 
 
 def pre_grasp_frame(library) -> int:
-    """Global frame index (cached per library) of the pick-up clip's pre-grasp pose: see ``_pre_grasp``."""
-    if library not in _PRE_GRASP:
-        _PRE_GRASP[library] = _pre_grasp(library)
-    return _PRE_GRASP[library]
+    """Global frame index (cached per library) of the pick-up clip's pre-grasp pose: see ``_pick_up_frames``."""
+    return _cached_frames(library)["pre_grasp"]
 
 
-def _pre_grasp(library) -> int:
-    """Global frame index of the pick-up clip's pre-grasp pose: the box still at rest, both hands
-    at least PRE_GRASP_GAP outside its side faces, hands lowest (reached down, not yet closed)."""
+def grip_frame(library) -> int:
+    """Global frame index (cached per library) of the pick-up clip's grip pose: see ``_pick_up_frames``."""
+    return _cached_frames(library)["grip"]
+
+
+def _cached_frames(library) -> dict:
+    if library not in _FRAMES:
+        _FRAMES[library] = _pick_up_frames(library)
+    return _FRAMES[library]
+
+
+def _pick_up_frames(library) -> dict:
+    """Global frame indices of the pick-up clip's two start poses, the box still at rest in both:
+    ``pre_grasp``, both hands at least PRE_GRASP_GAP outside its side faces, hands lowest (reached
+    down, not yet closed); ``grip``, the last frame with both hands GRIP_DEPTH or more into the
+    faces (closed, about to lift)."""
     ids = np.flatnonzero(clips_tagged(library, PICK_UP_TAG) & library.clip_has_object)
     if ids.size == 0:
         raise ValueError("stand_point starts need a pick-up clip (tag 'pick_up', with a box) in the motion set")
@@ -64,21 +78,27 @@ def _pre_grasp(library) -> int:
     gap = np.abs(local[..., 1]) - half[1] - hand_radius()  # beside the faces across the box
     resting = np.linalg.norm(obj - obj[0], axis=-1) < 1e-3
     ok = resting & (gap.min(axis=1) >= PRE_GRASP_GAP)
-    if not ok.any():
-        raise ValueError(f"clip {library.clip_names[c]!r} has no pre-grasp frame (box at rest, hands open)")
+    closed = resting & (gap.max(axis=1) <= -GRIP_DEPTH)
+    if not ok.any() or not closed.any():
+        raise ValueError(f"clip {library.clip_names[c]!r} has no pre-grasp frame (box at rest, hands open) "
+                         "or no grip frame (box at rest, hands closed on it)")
     z = hands[..., 2].mean(axis=1)
-    return int(sl.start + np.flatnonzero(ok)[np.argmin(z[ok])])
+    return {"pre_grasp": int(sl.start + np.flatnonzero(ok)[np.argmin(z[ok])]),
+            "grip": int(sl.start + np.flatnonzero(closed)[-1])}
 
 
-def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray) -> Start:
+def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray,
+                      squeeze: bool = False) -> Start:
     """Humanoids of ``rows`` in the pre-grasp pose at their drawn handle, facing it; box at rest.
 
     The pose keeps the clip's distance from the handle's outer face (the crouch's knees stay
     clear of it) and the clip's hand spacing. A box larger than the clip's is shrunk to the clip's
     size scale (the arms pass just over its top edges; larger boxes measured penetrating) or less,
     so the hands stay HAND_CLEARANCE outside its side faces; smaller boxes keep their scale.
+    ``squeeze``: the grip pose instead (``grip_frame``), the box at the clip's size so the hands
+    press into its faces as in the clip.
     """
-    g = pre_grasp_frame(library)
+    g = grip_frame(library) if squeeze else pre_grasp_frame(library)
     c = int(np.searchsorted(library.frame_offset, g, side="right") - 1)
     clip_half = 0.5 * library.object_size[c]
     # the clip frame relative to its box: heading frame of the humanoid, which faces the box
@@ -95,7 +115,7 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     h_half = np.stack([x.half_extents for x in asset.handles])[h]  # along the handle frame's axes
     reach = np.abs(hands_rel[:, 1]).min() - hand_radius() - HAND_CLEARANCE
     clip_scale = clip_half.mean() / asset.half_extents.mean()  # the upper arms pass just over its top edges
-    d.scale[w] = np.minimum(d.scale[w], np.minimum(reach / h_half[:, 1], clip_scale))
+    d.scale[w] = clip_scale if squeeze else np.minimum(d.scale[w], np.minimum(reach / h_half[:, 1], clip_scale))
     s = d.scale[w]
     d.object_pos[w, 2] = d.target_pos[w, 2] = asset.rest_height * s
     obj_mat = quat_to_mat(d.object_quat[w])
@@ -132,12 +152,13 @@ def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
 def check_mix_supported(core, probs: np.ndarray, mix) -> None:
     """Fail now, with the reason, if a core cannot build a start its mix ``probs`` (over START_TYPES) asks for."""
 
-    if probs[START_TYPES.index("holding")] > 0 and (core.A != 1 or core.asset.name not in HOI_CATEGORIES):
-        raise ValueError(f"start_mix {dict(mix)!r}: holding starts need a single agent and one of "
-                         f"{HOI_CATEGORIES} (the carry clips hold a box)")
-    if probs[START_TYPES.index("stand_point")] > 0:
+    for name in ("holding", "grip"):
+        if probs[START_TYPES.index(name)] > 0 and (core.A != 1 or core.asset.name not in HOI_CATEGORIES):
+            raise ValueError(f"start_mix {dict(mix)!r}: {name} starts need a single agent and one of "
+                             f"{HOI_CATEGORIES} (the clips hold a box)")
+    if probs[START_TYPES.index("stand_point")] > 0 or probs[START_TYPES.index("grip")] > 0:
         if core.A != 1:
-            raise ValueError(f"start_mix {dict(mix)!r}: stand_point starts are single-agent")
+            raise ValueError(f"start_mix {dict(mix)!r}: stand_point and grip starts are single-agent")
         pre_grasp_frame(core.motions)  # raises if the motion set has no pick-up clip
 
 
@@ -149,6 +170,10 @@ def _reference_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 def _stand_point_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
     return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0])
+
+
+def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
+    return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0], squeeze=True)
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
@@ -163,7 +188,8 @@ def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 # start-type code (config.START_TYPES) → builder(core, draw, rows) of those rows' Start; the
 # default start is the draw itself
 START_BUILDERS = {START_TYPES.index(name): build for name, build in (
-    ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows))}
+    ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows),
+    ("grip", _grip_rows))}
 
 LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box corner this high
 
@@ -180,4 +206,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "hand_radius", "pre_grasp_frame", "stand_point_start"]
+           "clips_tagged", "grip_frame", "hand_radius", "pre_grasp_frame", "stand_point_start"]
