@@ -136,7 +136,7 @@ def test_trainer_sets_the_mix_each_iteration_and_resumes_it(tmp_path):
     from coohoi_baselines.amp.trainer import AmpTrainer
 
     tr = AmpTrainer(_tiny_curriculum(checkpoint_every=1, total_frames=10_000), tmp_path / "r", tensorboard=False)
-    assert tr.env.core.start_mix == pytest.approx(tr.cfg.curriculum.mix_start)
+    assert tr.env.core.start_mix == pytest.approx({k: v for k, v in tr.cfg.curriculum.mix_start.items() if v > 0})
     tr.curriculum.carry = 0.5  # as if carrying had been learnt: the next update moves the mix
     m = tr.iteration()
     mix = {t: m[f"curriculum/{t}"] for t in ("default", "stand_point", "holding")}
