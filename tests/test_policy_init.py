@@ -49,3 +49,16 @@ def test_the_standing_pose_keeps_a_default_start_up_where_the_zero_action_does_n
 def test_unknown_init_action_is_a_clear_error():
     with pytest.raises(ValueError, match="init_action='sitting'; choose one of"):
         NetConfig(init_action="sitting")
+
+
+def test_leg_log_std_sets_the_legs_exploration_only():
+    net = PolicyNet(298, 28, NetConfig(actor_hidden=(16,), leg_log_std=-5.3))
+    _, scale = net(torch.zeros(3, 298))
+    legs = np.array([any(j in n for j in ("hip", "knee", "ankle")) for n in DOF_NAMES])
+    assert legs.sum() == 14  # two legs: hip (3), knee, ankle (3)
+    np.testing.assert_allclose(scale[:, legs].numpy(), np.exp(-5.3), rtol=1e-6)
+    np.testing.assert_allclose(scale[:, ~legs].numpy(), np.exp(-2.9), rtol=1e-6)  # AMP's elsewhere
+    _, same = PolicyNet(298, 28, NetConfig(actor_hidden=(16,)))(torch.zeros(1, 298))
+    np.testing.assert_allclose(same.numpy(), np.exp(-2.9), rtol=1e-6)
+    with pytest.raises(ValueError, match="leg_log_std needs the humanoid's 28 actions, got act_dim=6"):
+        PolicyNet(10, 6, NetConfig(actor_hidden=(4,), leg_log_std=-5.0))

@@ -24,14 +24,22 @@ ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
 DISTRIBUTIONS = ("normal", "tanh_normal")
 
 
-def _standing_action(act_dim: int, legs_only: bool = False) -> torch.Tensor:
-    from coohoi_envs.humanoid import DOF_NAMES, NUM_DOF, standing_action
+def leg_mask(act_dim: int, what: str = "a standing init_action") -> np.ndarray:
+    """(28,) bool: the humanoid's hip, knee and ankle actions (``what`` names the caller in the error)."""
+    from coohoi_envs.humanoid import DOF_NAMES, NUM_DOF
 
     if act_dim != NUM_DOF:
-        raise ValueError(f"a standing init_action needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
+        raise ValueError(f"{what} needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
+    return np.array([any(j in n for j in ("hip", "knee", "ankle")) for n in DOF_NAMES])
+
+
+def _standing_action(act_dim: int, legs_only: bool = False) -> torch.Tensor:
+    from coohoi_envs.humanoid import standing_action
+
+    mask = leg_mask(act_dim)
     a = standing_action()
     if legs_only:
-        a = a * np.array([any(j in n for j in ("hip", "knee", "ankle")) for n in DOF_NAMES], dtype=np.float32)
+        a = a * mask.astype(np.float32)
     return torch.as_tensor(a)
 
 
@@ -54,6 +62,9 @@ class NetConfig:
     distribution: str = "normal"  # "normal" (AMP's Gaussian, actions clipped by the env) | "tanh_normal"
     log_std_init: float = -2.9  # AMP/ASE: sigma = exp(-2.9) ~ 0.055, fixed
     learn_log_std: bool = False
+    # the legs' (hip, knee, ankle) log-std, None: log_std_init. AMP's sigma 0.055 alone topples a
+    # standing humanoid in 2.1 s (docs/benchmarks.md, session 7); 0.005 keeps it up for 10 s
+    leg_log_std: Optional[float] = None
     obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
     init_action: str = "zero"  # the actor's initial mean action: a key of INIT_ACTIONS
 
@@ -95,7 +106,10 @@ class PolicyNet(nn.Module):
             bias = torch.atanh(bias.clamp(-0.999, 0.999))
         with torch.no_grad():
             self.mlp[-1].bias.copy_(bias)
-        self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.log_std_init)), requires_grad=cfg.learn_log_std)
+        log_std = torch.full((act_dim,), float(cfg.log_std_init))
+        if cfg.leg_log_std is not None:
+            log_std[torch.as_tensor(leg_mask(act_dim, "leg_log_std"))] = float(cfg.leg_log_std)
+        self.log_std = nn.Parameter(log_std, requires_grad=cfg.learn_log_std)
         self._means: Optional[list[torch.Tensor]] = None
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
