@@ -16,7 +16,7 @@ from ..amp.config import preset as amp_preset
 from ..common.networks import NetConfig
 
 # network fields that must equal the initialising checkpoint's, so its actor loads unchanged
-ACTOR_NET_FIELDS = ("actor_hidden", "activation", "distribution", "log_std_init", "learn_log_std", "obs_clip",
+ACTOR_NET_FIELDS = ("actor_hidden", "activation", "distribution", "log_std_init", "leg_log_std", "learn_log_std", "obs_clip",
                     "disc_hidden")
 
 
