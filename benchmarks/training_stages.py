@@ -20,7 +20,8 @@ from pathlib import Path
 
 STARTS = ("holding", "stand_point", "default")
 STAGES = ("fell", "reached", "gripped", "lifted", "halfway", "success")
-EXTRA = ("curriculum/holding_target_scale", "curriculum/default", "disc/acc_policy", "reward/style", "reward/task")
+EXTRA = ("curriculum/holding_target_scale", "curriculum/approach_scale", "curriculum/default", "disc/acc_policy",
+         "reward/style", "reward/task")
 
 
 def _f(x: str) -> float:
@@ -58,7 +59,7 @@ def markdown(table: list[dict]) -> str:
     cols = (["iterations", "frames", "minutes"] + [f"{s}/{st}" for s in STARTS for st in STAGES]
             + [f"{s}/episodes" for s in STARTS] + list(EXTRA))
     head = ["iterations", "frames (M)", "min"] + [f"{s[:5]}: {st}" for s in STARTS for st in STAGES] + \
-           [f"{s[:5]}: eps" for s in STARTS] + ["target scale", "mix: default", "disc. acc. (policy)", "r_S", "r_G"]
+           [f"{s[:5]}: eps" for s in STARTS] + ["target scale", "approach scale", "mix: default", "disc. acc. (policy)", "r_S", "r_G"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in table:
         cells = []
