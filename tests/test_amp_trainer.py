@@ -200,7 +200,7 @@ def test_config_options_train(opts):
     tr = AmpTrainer(cfg)
     m = tr.iteration()
     # no NaN metrics, except per-episode ones (NaN when no episode of that kind ended this iteration)
-    assert all(v == v for k, v in m.items() if not k.startswith(("episodes/", "stages/")))
+    assert all(v == v for k, v in m.items() if not k.startswith(("episodes/", "stages/", "approach/")))
     if cfg.net.learn_log_std:
         assert tr.policy.log_std.requires_grad
 

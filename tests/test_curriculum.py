@@ -1,5 +1,7 @@
 """The start-mix curriculum: moves towards default starts only as carrying, then lifting, is learnt."""
 
+import math
+
 import pytest
 
 from coohoi_baselines.amp.curriculum import CurriculumConfig, StartCurriculum
@@ -7,7 +9,7 @@ from coohoi_baselines.amp.curriculum import CurriculumConfig, StartCurriculum
 
 def rates(carry: float, lift: float, reached: float = 0.0) -> dict:
     return {"holding": {"success": carry, "lifted": 1.0}, "stand_point": {"success": 0.0, "lifted": lift},
-            "default": {"success": 0.0, "lifted": 0.0, "reached": reached}}
+            "default": {"success": 0.0, "lifted": 0.0, "approached": reached}}
 
 
 def test_mix_is_the_start_mix_until_something_is_learnt_and_sums_to_one():
@@ -173,3 +175,27 @@ def test_env_overrides_merge_into_the_presets_task():
                               checkpoint_every=None, workers=None, collector=None, ray_address=None)
     cfg = preset("cpu-curriculum", **training_overrides(args))
     assert cfg.env_kwargs["agent_distance"] == (1.0, 3.0) and cfg.curriculum.enabled
+
+
+def test_approach_counts_episodes_that_end_up_at_the_stand_point_whatever_their_speed():
+    """The approach curriculum's signal (trainer.stage_metrics_of): an ended episode counts when
+    its last step pays r_walk 1 (at the stand point) and it did not fall; SPEC's "reached" (still
+    for 0.5 s) is reported beside it, unchanged."""
+    import torch
+    from tensordict import TensorDict
+
+    from coohoi_baselines.amp.trainer import GROUP, INFO, stage_metrics_of
+    from coohoi_envs.config import START_TYPES
+    from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
+
+    n = 4  # four ended default-start episodes: at the stand point up, at it fallen, away, at it and reached
+    info = {k: torch.zeros(n, 1) for k in STAGE_KEYS}
+    info["reward_walk"] = torch.tensor([[1.0], [1.0], [0.6], [1.0]])
+    info[STAGE_KEYS[0]] = torch.tensor([[0.0], [1.0], [0.0], [0.0]])  # fell
+    info[STAGE_KEYS[1]] = torch.tensor([[0.0], [0.0], [0.0], [1.0]])  # reached
+    info["start_type"] = torch.full((n, 1), float(START_TYPES.index("default")))
+    td = TensorDict({"next": {GROUP: {"info": info}}}, batch_size=[n])
+    assert INFO == ("next", GROUP, "info")
+    m = stage_metrics_of(td, torch.ones(n, dtype=torch.bool))
+    assert m["approach/default"] == pytest.approx(0.5) and m["stages/default/reached"] == pytest.approx(0.25)
+    assert m["episodes/ended_default"] == 4 and math.isnan(m["approach/holding"])

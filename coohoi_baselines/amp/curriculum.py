@@ -21,8 +21,10 @@ fraction of the distance counts as that fraction of the carry competence in the 
 
 Inside the default starts an approach curriculum does the same for the walk: the agent starts at
 ``approach_scale_start`` of its drawn distance beyond the spawn clearance (a step or two from the
-stand point) and moves out by ``approach_scale_step`` each time the smoothed "reached" rate from
-default starts reaches ``widen_reached`` after ``widen_min_episodes`` default episodes there.
+stand point) and moves out by ``approach_scale_step`` each time the smoothed share of default
+starts that end up at the stand point ("approached": SPEC's "reached" without its stillness
+condition, which exploration noise defeats) reaches ``widen_reached`` after
+``widen_min_episodes`` default episodes there.
 """
 
 from __future__ import annotations
@@ -70,7 +72,7 @@ class CurriculumConfig:
     # default starts never walked: the nearest began 0.35 m beyond the "reached" radius
     approach_scale_start: float = 1.0
     approach_scale_step: float = 0.2
-    widen_reached: float = 0.5  # smoothed reached rate from default starts at which the walk widens
+    widen_reached: float = 0.5  # smoothed "approached" rate from default starts at which the walk widens
 
     def __post_init__(self) -> None:
         for name in ("mix_start", "mix_carried", "mix_lifted"):
@@ -113,7 +115,7 @@ class StartCurriculum:
         self.lift = 0.0  # smoothed lifted rate from stand-point starts
         self.target_scale = cfg.target_scale_start  # holding starts' target distance, fraction of the drawn one
         self.episodes_at_scale = 0  # holding episodes ended since the target scale last moved
-        self.reach = 0.0  # smoothed reached rate from default starts, at the current approach scale
+        self.reach = 0.0  # smoothed "approached" rate from default starts, at the current approach scale
         self.approach_scale = cfg.approach_scale_start  # default starts' distance, fraction of the drawn one
         self.episodes_at_approach = 0  # default episodes ended since the approach scale last moved
 
@@ -127,7 +129,7 @@ class StartCurriculum:
         if counts.get("stand_point", 0) >= c.min_episodes:
             self.lift = c.smoothing * self.lift + (1 - c.smoothing) * float(rates["stand_point"]["lifted"])
         self.reach, self.approach_scale, self.episodes_at_approach = _widen(
-            c, self.reach, self.approach_scale, self.episodes_at_approach, rates["default"].get("reached", 0.0),
+            c, self.reach, self.approach_scale, self.episodes_at_approach, rates["default"].get("approached", 0.0),
             int(counts.get("default", 0)), c.widen_reached, c.approach_scale_step)
         return self.mix()
 

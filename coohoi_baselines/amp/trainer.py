@@ -51,9 +51,14 @@ INFO = ("next", GROUP, "info")
 def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]:
     """SPEC §6 stage metrics of the episodes that ended in a collected batch, overall and per start
     type: ``stages/<start>/<stage>`` (fraction of those episodes; NaN where none ended) and
-    ``episodes/ended_<start>``. Every key is present every iteration (fixed metrics.csv columns)."""
+    ``episodes/ended_<start>``; and ``approach/<start>``, the fraction that ended up, at the stand
+    point (r_walk 1: within 0.2 m, or the box lifted). SPEC's "reached" also asks the root to be
+    below 0.2 m/s for 0.5 s, which σ 0.055 exploration noise alone defeats (at the stand point
+    the root jitters at 0.28 m/s median): "approach" is the training-noise-proof signal the
+    approach curriculum widens on. Every key is present every iteration (fixed metrics.csv columns)."""
     start = td.get(INFO + ("start_type",))[..., 0][done].long()
     flags = {s: td.get(INFO + (k,))[..., 0][done] > 0 for s, k in zip(STAGES, STAGE_KEYS)}
+    at_stand = (td.get(INFO + ("reward_walk",))[..., 0][done] >= 1.0 - 1e-6) & ~flags["fell"]
     m: dict[str, float] = {}
     for name, mask in [("all", torch.ones_like(start, dtype=torch.bool))] + [
             (t, start == i) for i, t in enumerate(START_TYPES)]:
@@ -62,6 +67,7 @@ def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]
             m[f"episodes/ended_{name}"] = n
         for s in STAGES:
             m[f"stages/{name}/{s}"] = float(flags[s][mask].float().mean()) if n else math.nan
+        m[f"approach/{name}"] = float(at_stand[mask].float().mean()) if n else math.nan
     return m
 
 
@@ -250,7 +256,8 @@ class AmpTrainer:
     def _advance_curriculum(self, m: dict[str, float]) -> dict[str, float]:
         """Fold this iteration's per-start-type stage rates into the curriculum and set the start
         mix of the next resets; returns the mix and competences as metrics."""
-        rates = {t: {s: m[f"stages/{t}/{s}"] for s in ("success", "lifted", "reached")} for t in START_KINDS}
+        rates = {t: {"success": m[f"stages/{t}/success"], "lifted": m[f"stages/{t}/lifted"],
+                     "approached": m[f"approach/{t}"]} for t in START_KINDS}
         counts = {t: int(m[f"episodes/ended_{t}"]) for t in START_KINDS}
         mix = self.curriculum.update(rates, counts)
         self._apply_curriculum()
