@@ -30,16 +30,22 @@ def test_default_share_grows_with_carry_then_lift():
     assert d_both == pytest.approx(cur.cfg.mix_lifted["default"])
 
 
-def test_rates_are_smoothed_and_thin_iterations_ignored():
+def test_rates_are_smoothed_and_thin_iterations_pooled():
     cur = StartCurriculum(CurriculumConfig(enabled=True, smoothing=0.5, widen_success=1.0))
     cur.update(rates(0.8, 0.0), {"holding": 50, "stand_point": 50})
     assert cur.carry == pytest.approx(0.4)
-    cur.update(rates(0.0, 1.0), {"holding": 3, "stand_point": 50})  # 3 holding episodes: too few to count
+    cur.update(rates(0.0, 1.0), {"holding": 3, "stand_point": 50})  # 3 holding episodes: pooled, not folded yet
     assert cur.carry == pytest.approx(0.4) and cur.lift == pytest.approx(0.5)
     saved = cur.state_dict()
     other = StartCurriculum(cur.cfg)
     other.load_state_dict(saved)
-    assert other.mix() == cur.mix()
+    assert other.mix() == cur.mix() and other.state_dict() == saved
+    for c in (cur, other):  # 3 + 5 = 8 pooled episodes at (0·3 + 1·5) / 8: folded in, resumed or not
+        c.update(rates(1.0, 0.0), {"holding": 5})
+        assert c.carry == pytest.approx(0.5 * 0.4 + 0.5 * 5 / 8) and c.pending["carry"] == [0.0, 0]
+    old = StartCurriculum(cur.cfg)
+    old.load_state_dict({k: v for k, v in saved.items() if k != "pending"})  # stored before pooling
+    assert old.pending == {"carry": [0.0, 0], "lift": [0.0, 0], "reach": [0.0, 0]}
 
 
 def test_carry_curriculum_widens_the_holding_target_once_carrying_is_learnt():

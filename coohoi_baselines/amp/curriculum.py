@@ -58,7 +58,7 @@ class CurriculumConfig:
     carry_success: float = 0.5  # success rate from holding starts at which carrying counts as learnt
     lift_rate: float = 0.5  # lifted rate from stand-point starts at which lifting counts as learnt
     smoothing: float = 0.8  # exponential smoothing of the per-iteration rates (0 = last iteration only)
-    min_episodes: int = 8  # an iteration with fewer ended episodes of a start type leaves its rate as is
+    min_episodes: int = 8  # episodes pooled (over iterations) into each fold of a smoothed rate
     target_scale_start: float = 0.2  # holding starts' first target distance, a fraction of the drawn one
     target_scale_step: float = 0.2  # how far it moves out once carrying at the current distance is learnt
     # smoothed holding-start success at which the target moves out. Session 6 widened at
@@ -93,17 +93,20 @@ class CurriculumConfig:
             raise ValueError(f"curriculum.smoothing must be in [0, 1), got {self.smoothing!r}")
 
 
-def _widen(cfg: CurriculumConfig, rate: float, scale: float, episodes: int, value: float, count: int,
+def _widen(cfg: CurriculumConfig, rate: float, scale: float, episodes: int, pooled: Optional[float], count: int,
            threshold: float, step: float) -> tuple[float, float, int]:
-    """One iteration of a widening distance: the smoothed ``rate`` folds in ``value`` (when ``count``
-    episodes ended, at least ``min_episodes``); ``scale`` moves out by ``step`` once the rate reaches
+    """One iteration of a widening distance: the smoothed ``rate`` folds in ``pooled`` (a pool's
+    rate, None while the pool fills); ``scale`` moves out by ``step`` once the rate reaches
     ``threshold`` after ``widen_min_episodes`` episodes at it, and the rate is then measured afresh."""
     episodes += count
-    if count >= cfg.min_episodes:
-        rate = cfg.smoothing * rate + (1 - cfg.smoothing) * float(value)
+    if pooled is not None:
+        rate = cfg.smoothing * rate + (1 - cfg.smoothing) * pooled
         if rate >= threshold and scale < 1.0 and episodes >= cfg.widen_min_episodes:
             return 0.0, min(1.0, scale + step), 0
     return rate, scale, episodes
+
+
+_POOLS = ("carry", "lift", "reach")
 
 
 class StartCurriculum:
@@ -118,19 +121,42 @@ class StartCurriculum:
         self.reach = 0.0  # smoothed "approached" rate from default starts, at the current approach scale
         self.approach_scale = cfg.approach_scale_start  # default starts' distance, fraction of the drawn one
         self.episodes_at_approach = 0  # default episodes ended since the approach scale last moved
+        # [successes, episodes] not yet folded in, per competence: an iteration ends a few long
+        # episodes of each start type, so rates are pooled over iterations until min_episodes
+        # have ended (taking only iterations with min_episodes ended counted the short, failed
+        # ones; session 8's default starts, ≈ 2 a 300-step iteration, never reached 8)
+        self.pending = {k: [0.0, 0] for k in _POOLS}
+
+    def _pool(self, name: str, value: float, count: int) -> Optional[float]:
+        """Add ``count`` ended episodes at rate ``value`` to pool ``name``; its rate once it holds
+        ``min_episodes`` (the pool then starts again), else None."""
+        if count <= 0 or value != value:
+            return None
+        pool = self.pending[name]
+        pool[0] += float(value) * count
+        pool[1] += count
+        if pool[1] < self.cfg.min_episodes:
+            return None
+        rate = pool[0] / pool[1]
+        self.pending[name] = [0.0, 0]
+        return rate
 
     def update(self, rates: Mapping[str, Mapping[str, float]], counts: Mapping[str, int]) -> dict[str, float]:
         """Fold one iteration's per-start-type stage rates (fractions in [0, 1]) and ended-episode
         counts in; return the start mix for the next iteration."""
         c = self.cfg
+        n = {k: int(counts.get(k, 0)) for k in ("holding", "stand_point", "default")}
         self.carry, self.target_scale, self.episodes_at_scale = _widen(
-            c, self.carry, self.target_scale, self.episodes_at_scale, rates["holding"]["success"],
-            int(counts.get("holding", 0)), c.widen_success, c.target_scale_step)
-        if counts.get("stand_point", 0) >= c.min_episodes:
-            self.lift = c.smoothing * self.lift + (1 - c.smoothing) * float(rates["stand_point"]["lifted"])
+            c, self.carry, self.target_scale, self.episodes_at_scale,
+            self._pool("carry", rates["holding"]["success"], n["holding"]), n["holding"],
+            c.widen_success, c.target_scale_step)
+        lift = self._pool("lift", rates["stand_point"]["lifted"], n["stand_point"])
+        if lift is not None:
+            self.lift = c.smoothing * self.lift + (1 - c.smoothing) * lift
         self.reach, self.approach_scale, self.episodes_at_approach = _widen(
-            c, self.reach, self.approach_scale, self.episodes_at_approach, rates["default"].get("approached", 0.0),
-            int(counts.get("default", 0)), c.widen_reached, c.approach_scale_step)
+            c, self.reach, self.approach_scale, self.episodes_at_approach,
+            self._pool("reach", rates["default"].get("approached", 0.0), n["default"]), n["default"],
+            c.widen_reached, c.approach_scale_step)
         return self.mix()
 
     def mix(self, carry: Optional[float] = None, lift: Optional[float] = None) -> dict[str, float]:
@@ -146,7 +172,8 @@ class StartCurriculum:
     def state_dict(self) -> dict[str, float]:
         return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale,
                 "episodes_at_scale": self.episodes_at_scale, "reach": self.reach,
-                "approach_scale": self.approach_scale, "episodes_at_approach": self.episodes_at_approach}
+                "approach_scale": self.approach_scale, "episodes_at_approach": self.episodes_at_approach,
+                "pending": {k: list(v) for k, v in self.pending.items()}}
 
     def load_state_dict(self, state: Mapping[str, float]) -> None:
         self.carry, self.lift = float(state["carry"]), float(state["lift"])
@@ -158,6 +185,8 @@ class StartCurriculum:
         self.reach = float(state.get("reach", 0.0))
         self.approach_scale = float(state.get("approach_scale", 1.0))
         self.episodes_at_approach = int(state.get("episodes_at_approach", self.cfg.widen_min_episodes))
+        pending = state.get("pending", {})  # a run stored before pooling had nothing pending
+        self.pending = {k: [float(pending[k][0]), int(pending[k][1])] if k in pending else [0.0, 0] for k in _POOLS}
 
 
 __all__ = ["CurriculumConfig", "START_KINDS", "StartCurriculum"]
