@@ -16,6 +16,7 @@ from typing import Optional
 
 import numpy as np
 
+from .config import START_TYPES
 from .cli import UsageError, positive_float, positive_int, user_input
 from .humanoid import DOF_NAMES, action_map
 
@@ -159,7 +160,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--mass", type=positive_float, default=5.0, help="box mass, kg")
     p.add_argument("--policy", default=None, metavar="NAME",
                    help="run a shipped policy (coohoi_baselines.pretrained) or a policy file instead of the script")
-    p.add_argument("--start", default="holding", choices=("default", "stand_point", "holding"),
+    p.add_argument("--start", default="holding", choices=tuple(t for t in START_TYPES if t != "reference"),
                    help="with --policy: how the episode starts (default holding: box in the hands)")
     p.add_argument("--strip", default=None, metavar="OUT.png",
                    help="also write --strip-frames evenly spaced frames side by side to this image")
