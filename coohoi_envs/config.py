@@ -212,20 +212,24 @@ def _init_mix(cfg: CarryConfig) -> dict[str, float]:
     return {"default": 1.0 - cfg.reference_prob, "reference": cfg.reference_prob}
 
 
+def _check_fraction(name: str, scale: Any) -> float:
+    """``scale`` as a float in (0, 1], or a ValueError naming ``name``."""
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
+        raise ValueError(f"{name} must be a number in (0, 1], got {scale!r}")
+    return float(scale)
+
+
 def check_holding_target_scale(scale: Any) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it."""
-    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
-        raise ValueError(f"holding_target_scale must be a number in (0, 1], got {scale!r}")
-    return float(scale)
+    return _check_fraction("holding_target_scale", scale)
 
 
 def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it (below 1 single-agent only)."""
-    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
-        raise ValueError(f"approach_scale must be a number in (0, 1], got {scale!r}")
+    scale = _check_fraction("approach_scale", scale)
     if scale != 1 and num_agents > 1:
         raise ValueError(f"approach_scale={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
-    return float(scale)
+    return scale
 
 
 def check_start_mix(mix: Any) -> dict[str, float]:

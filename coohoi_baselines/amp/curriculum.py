@@ -93,6 +93,11 @@ class CurriculumConfig:
             raise ValueError(f"curriculum.smoothing must be in [0, 1), got {self.smoothing!r}")
 
 
+def _smooth(cfg: CurriculumConfig, rate: float, pooled: float) -> float:
+    """The exponentially smoothed ``rate`` with a pool's rate folded in."""
+    return cfg.smoothing * rate + (1 - cfg.smoothing) * pooled
+
+
 def _widen(cfg: CurriculumConfig, rate: float, scale: float, episodes: int, pooled: Optional[float], count: int,
            threshold: float, step: float) -> tuple[float, float, int]:
     """One iteration of a widening distance: the smoothed ``rate`` folds in ``pooled`` (a pool's
@@ -100,7 +105,7 @@ def _widen(cfg: CurriculumConfig, rate: float, scale: float, episodes: int, pool
     ``threshold`` after ``widen_min_episodes`` episodes at it, and the rate is then measured afresh."""
     episodes += count
     if pooled is not None:
-        rate = cfg.smoothing * rate + (1 - cfg.smoothing) * pooled
+        rate = _smooth(cfg, rate, pooled)
         if rate >= threshold and scale < 1.0 and episodes >= cfg.widen_min_episodes:
             return 0.0, min(1.0, scale + step), 0
     return rate, scale, episodes
@@ -152,7 +157,7 @@ class StartCurriculum:
             c.widen_success, c.target_scale_step)
         lift = self._pool("lift", rates["stand_point"]["lifted"], n["stand_point"])
         if lift is not None:
-            self.lift = c.smoothing * self.lift + (1 - c.smoothing) * lift
+            self.lift = _smooth(c, self.lift, lift)
         self.reach, self.approach_scale, self.episodes_at_approach = _widen(
             c, self.reach, self.approach_scale, self.episodes_at_approach,
             self._pool("reach", rates["default"].get("approached", 0.0), n["default"]), n["default"],
