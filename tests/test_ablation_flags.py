@@ -21,7 +21,8 @@ def test_whole_object_observation_sees_the_long_box_not_its_end():
     va = ra.obs[..., lay["handle_bbox"]].reshape(3, 2, 8, 3)
     vb = rb.obs[..., lay["handle_bbox"]].reshape(3, 2, 8, 3)
     span = lambda v: np.linalg.norm(v[..., 7, :] - v[..., 0, :], axis=-1)  # noqa: E731  (box diagonal)
-    np.testing.assert_allclose(span(va), np.linalg.norm([0.5, 0.5, 0.5]), rtol=1e-5)  # the 0.5 m end box
+    # the end's handle box: 0.5 m slab, the upper half of its 0.5 m height (objects/box.py BOX_GRIP_BAND)
+    np.testing.assert_allclose(span(va), np.linalg.norm([0.5, 0.5, 0.25]), rtol=1e-5)
     np.testing.assert_allclose(span(vb), np.linalg.norm([2.0, 0.5, 0.5]), rtol=1e-5)  # the whole 2 m box
     # both agents now see the same held point (the object's centre) ...
     hp = rb.obs[..., lay["handle_pos"]]

@@ -89,19 +89,20 @@ def test_handle_geometry_of_cube_face_and_long_box_end():
     h = box.handles[2]  # the -x face: handle x axis points +x, into the box
     verts, held, frame, stand = O.handle_world_geometry(
         np.array([0, 0, 0.25]), np.eye(3), h.center, h.half_extents, quat_to_mat(h.quat))
-    np.testing.assert_allclose(held, [0, 0, 0.25])
+    # a box's handle box is the upper half of the face's slab (objects/box.py BOX_GRIP_BAND)
+    np.testing.assert_allclose(held, [0, 0, 0.375])
     np.testing.assert_allclose(stand, [-0.45, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(verts[0], [-0.25, -0.25, 0.0], atol=1e-12)  # signs (-,-,-)
+    np.testing.assert_allclose(verts[0], [-0.25, -0.25, 0.25], atol=1e-12)  # signs (-,-,-)
     np.testing.assert_allclose(verts[7], [0.25, 0.25, 0.5], atol=1e-12)
     # the +x face: same vertex order in its own frame, so vertex 0 is at (+x, +y, bottom)
     h0 = box.handles[0]
     v0, _, _, s0 = O.handle_world_geometry(np.array([0, 0, 0.25]), np.eye(3), h0.center, h0.half_extents, quat_to_mat(h0.quat))
-    np.testing.assert_allclose(v0[0], [0.25, 0.25, 0.0], atol=1e-12)
+    np.testing.assert_allclose(v0[0], [0.25, 0.25, 0.25], atol=1e-12)
     np.testing.assert_allclose(s0, [0.45, 0, 0], atol=1e-12)
     lb = LongBoxParams().build()
     e = lb.handles[0]
-    np.testing.assert_allclose(e.center, [0.75, 0, 0])
-    np.testing.assert_allclose(e.half_extents, [0.25, 0.25, 0.25])
+    np.testing.assert_allclose(e.center, [0.75, 0, 0.125])
+    np.testing.assert_allclose(e.half_extents, [0.25, 0.25, 0.125])
     _, held, _, stand = O.handle_world_geometry(np.zeros(3), np.eye(3), e.center, e.half_extents, quat_to_mat(e.quat))
     np.testing.assert_allclose(stand, [1.2, 0, 0], atol=1e-12)
 

@@ -337,20 +337,29 @@ def make_asset(
     *,
     long: bool = False,
     grip_parts: Sequence[str] = (),
+    grip_band: tuple[float, float] | None = None,
     rgba: tuple[float, float, float, float] = (0.72, 0.52, 0.32, 1.0),
     visual: Any = None,
 ) -> ObjectAsset:
     """An asset whose body frame is its bounding-box centre, handles derived from the parts.
 
     ``grip_parts`` names the parts whose height band the handle boxes span (the places a
-    squeeze holds: a tabletop, a seat, the arms); empty means the full height. ``long`` gives
-    end + side handles (``long_handles``), otherwise four face handles.
+    squeeze holds: a tabletop, a seat, the arms); empty means the full height. ``grip_band``
+    (low, high) instead gives that band as fractions of the bounding box's height (0 its bottom,
+    1 its top). ``long`` gives end + side handles (``long_handles``), otherwise four face handles.
     """
     if not (np.isfinite(mass) and mass > 0):
         raise ValueError(f"{name}: mass={mass!r} must be finite and > 0")
     center, half = primitives_aabb(prims)
     prims = translate(prims, -center)
     z_band = None
+    if grip_parts and grip_band is not None:
+        raise ValueError(f"{name}: give grip_parts or grip_band, not both")
+    if grip_band is not None:
+        lo, hi = grip_band
+        if not 0 <= lo < hi <= 1:
+            raise ValueError(f"{name}: grip_band={grip_band!r} must be fractions of the height with 0 <= low < high <= 1")
+        z_band = (-half[2] + 2 * half[2] * lo, -half[2] + 2 * half[2] * hi)
     if grip_parts:
         grip = [p for p in prims if p.part in grip_parts]
         if not grip:

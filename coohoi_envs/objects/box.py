@@ -10,6 +10,12 @@ import numpy as np
 from .base import ObjectAsset, Primitive, make_asset
 from .params import ObjectParams
 
+# Boxes are gripped on the upper half of their side faces, where people squeeze a box to lift it
+# and where the bundled pick-up / carry clips put the hands (0.16 m above a 0.5 m box's centre).
+# With the full face the grip points sat at the centre, 0.16 m below the clips' hands: a holding
+# start began with r_held 0.88 and "gripped" false, and a lift had to squat 0.16 m deeper.
+BOX_GRIP_BAND = (0.5, 1.0)
+
 
 class _SizedParams(ObjectParams):
     """Sampling for classes whose dimensions are one ``size`` tuple (length, width, height)."""
@@ -48,7 +54,7 @@ class BoxParams(_SizedParams):
 
     def build(self) -> ObjectAsset:
         half = 0.5 * np.asarray(self.size, dtype=np.float64)
-        return make_asset("box", [Primitive("box", tuple(half), part="body")], self.mass)
+        return make_asset("box", [Primitive("box", tuple(half), part="body")], self.mass, grip_band=BOX_GRIP_BAND)
 
 
 @dataclass(frozen=True)
@@ -69,4 +75,4 @@ class LongBoxParams(_SizedParams):
     def build(self) -> ObjectAsset:
         half = 0.5 * np.asarray(self.size, dtype=np.float64)
         return make_asset("long_box", [Primitive("box", tuple(half), part="body")], self.mass, long=True,
-                          rgba=(0.55, 0.42, 0.30, 1.0))
+                          grip_band=BOX_GRIP_BAND, rgba=(0.55, 0.42, 0.30, 1.0))
