@@ -79,3 +79,16 @@ def test_near_and_placed():
     np.testing.assert_array_equal(terminations.near(obj, tgt), [True, True, True, False])
     lifted = np.array([False, False, True, False])
     np.testing.assert_array_equal(terminations.placed(obj, tgt, lifted), [False, True, False, False])
+
+
+@pytest.mark.parametrize("start", ["holding", "grip"])
+def test_clip_starts_begin_with_the_hands_at_the_grip_points(start):
+    # the bundled clips hold a box on the upper half of its side faces; the box's handle boxes
+    # span that half, so a start from a clip begins "gripped" (within 0.1 m), r_held near 1
+    from coohoi_envs.config import PRESETS
+
+    core = CarryCore(CarryConfig(**PRESETS["easy_aligned"], start_mix={start: 1.0}), num_worlds=16, seed=3)
+    core.reset()
+    res = core.compute()
+    assert res.grip_distance.max() < 0.05
+    assert res.terms["reward_held"].min() > 0.98
