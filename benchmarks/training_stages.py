@@ -18,7 +18,7 @@ import csv
 import math
 from pathlib import Path
 
-STARTS = ("holding", "stand_point", "default")
+STARTS = ("holding", "grip", "stand_point", "default")  # those with no ended episode are left out
 STAGES = ("fell", "reached", "gripped", "lifted", "halfway", "success")
 EXTRA = ("curriculum/holding_target_scale", "curriculum/approach_scale", "curriculum/default", "disc/acc_policy",
          "reward/style", "reward/task")
@@ -55,11 +55,17 @@ def block_rows(rows: list[dict], blocks: int) -> list[dict]:
     return out
 
 
+def present(*tables: list[dict]) -> tuple[str, ...]:
+    """The start types that ended at least one episode in any of ``tables``."""
+    return tuple(s for s in STARTS if any(r[f"{s}/episodes"] > 0 for t in tables for r in t))
+
+
 def markdown(table: list[dict]) -> str:
-    cols = (["iterations", "frames", "minutes"] + [f"{s}/{st}" for s in STARTS for st in STAGES]
-            + [f"{s}/episodes" for s in STARTS] + list(EXTRA))
-    head = ["iterations", "frames (M)", "min"] + [f"{s[:5]}: {st}" for s in STARTS for st in STAGES] + \
-           [f"{s[:5]}: eps" for s in STARTS] + ["target scale", "approach scale", "mix: default", "disc. acc. (policy)", "r_S", "r_G"]
+    starts = present(table)
+    cols = (["iterations", "frames", "minutes"] + [f"{s}/{st}" for s in starts for st in STAGES]
+            + [f"{s}/episodes" for s in starts] + list(EXTRA))
+    head = ["iterations", "frames (M)", "min"] + [f"{s[:5]}: {st}" for s in starts for st in STAGES] + \
+           [f"{s[:5]}: eps" for s in starts] + ["target scale", "approach scale", "mix: default", "disc. acc. (policy)", "r_S", "r_G"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in table:
         cells = []
@@ -86,9 +92,11 @@ def plot(runs: dict[str, list[dict]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(STARTS), figsize=(5 * len(STARTS), 3.6), sharey=True)
+    starts = present(*runs.values())
+    fig, axes = plt.subplots(1, len(starts), figsize=(5 * len(starts), 3.6), sharey=True, squeeze=False)
+    axes = axes[0]
     styles = ("-", "--", ":", "-.")
-    for ax, start in zip(axes, STARTS):
+    for ax, start in zip(axes, starts):
         for (name, table), ls in zip(runs.items(), styles):
             t = [r["minutes"] for r in table]
             for k, st in enumerate(STAGES):
