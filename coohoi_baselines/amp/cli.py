@@ -56,6 +56,12 @@ def add_training_arguments(p: argparse.ArgumentParser, presets: dict, frames: st
                    help="with --collector ray: 'auto' joins the running cluster, ray://HOST:10001 connects as a "
                         "client; default: start a local cluster")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt (its config)")
+    p.add_argument("--init", default=None, metavar="RUN_OR_CHECKPOINT|POLICY|none",
+                   help="where the actor and discriminator start: an AMP/MAPPO run or checkpoint, or a shipped "
+                        "policy (coohoi_baselines.pretrained name or file: the actor, discriminator untrained); "
+                        "'none' = fresh networks")
+    p.add_argument("--critic-warmup", type=nonnegative_int, default=None, metavar="ITERS",
+                   help="critic-only iterations before the actor trains (preset's by default; for --init)")
     p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
                    help=f"config field overrides, e.g. {set_example}")
     p.add_argument("--env-set", nargs="*", default=[], metavar="FIELD=VALUE",
@@ -100,14 +106,30 @@ def training_overrides(args: argparse.Namespace, config_cls=None, **named: Any) 
     with user_input("--env-set"):
         env_kwargs.update(parse_assignments(args.env_set))
     check_env_overrides(env_kwargs)
+    check_init(args.init)
     named.update(num_envs=args.num_envs, total_frames=args.total_frames, seed=args.seed, device=args.device,
                  checkpoint_every=args.checkpoint_every, collector_workers=args.workers, collector=args.collector,
-                 ray_address=args.ray_address)
+                 ray_address=args.ray_address, init=args.init, critic_warmup_iters=args.critic_warmup)
     if args.collector == "ray" and args.workers is None:
         named["collector_workers"] = 2
     overrides.update({k: v for k, v in named.items() if v is not None})
     overrides["env_kwargs"] = env_kwargs
     return overrides
+
+
+def check_init(init: str | None) -> None:
+    """Raise a UsageError for an ``--init`` that is neither 'none', a run / checkpoint nor a policy."""
+    if init is None or init.lower() == "none":
+        return
+    from .. import pretrained
+    from ..common.checkpoint import resolve_checkpoint
+
+    if pretrained.policy_path(init) is None:
+        try:
+            resolve_checkpoint(init)
+        except FileNotFoundError:
+            raise UsageError(f"--init {init}: neither a run / checkpoint nor a policy "
+                             f"(shipped: {pretrained.available() or 'none'})") from None
 
 
 def config_error(err: ValueError, set_fields=()) -> UsageError:

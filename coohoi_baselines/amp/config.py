@@ -67,6 +67,10 @@ class AmpConfig:
     # once the replay is full, each new policy AMP sample enters it with this probability
     # (released AMP/ASE code: 0.01); before that every sample enters
     amp_replay_keep_prob: float = 0.01
+    # where the actor (and discriminator) start: a shipped policy (coohoi_baselines.pretrained name
+    # or file: the actor only), an AMP/MAPPO run or checkpoint, or "none" (fresh networks)
+    init: str = "none"
+    critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)
@@ -128,6 +132,9 @@ class AmpConfig:
                              f"{self.collector_workers} (the Ray actors)")
         if not isinstance(self.ray_collector_cpus, int) or self.ray_collector_cpus < 1:
             raise ValueError(f"ray_collector_cpus must be a positive int, got {self.ray_collector_cpus!r}")
+        if not isinstance(self.critic_warmup_iters, int) or self.critic_warmup_iters < 0:
+            raise ValueError(f"critic_warmup_iters must be an int >= 0, got {self.critic_warmup_iters!r}")
+        self.init = str(self.init) if self.init else "none"
         if not isinstance(self.torch_threads, int) or self.torch_threads < 0:
             raise ValueError(f"torch_threads must be an int >= 0, got {self.torch_threads!r}")
         if not isinstance(self.bounds_loss_coeff, (int, float)) or self.bounds_loss_coeff < 0:
@@ -139,6 +146,11 @@ class AmpConfig:
         if self.loss_critic_type not in ("l1", "l2", "smooth_l1"):
             raise ValueError(f"loss_critic_type={self.loss_critic_type!r}")
         self.env_kwargs = dict(self.env_kwargs)
+
+    @property
+    def from_scratch(self) -> bool:
+        """Whether the networks start fresh (``init`` "none")."""
+        return self.init.lower() == "none"
 
     @property
     def frames_per_iteration(self) -> int:
@@ -154,6 +166,23 @@ class AmpConfig:
         known = {f.name for f in fields(cls)}
         d = {**{k: v for k, v in PRE_FIELD_VALUES.items() if k not in d}, **d}
         return cls(**{k: v for k, v in d.items() if k in known})
+
+
+# network fields that must equal the initialising checkpoint's, so its actor loads unchanged
+ACTOR_NET_FIELDS = ("actor_hidden", "activation", "distribution", "log_std_init", "leg_log_std", "learn_log_std", "obs_clip",
+                    "disc_hidden")
+
+
+def adopt_checkpoint_config(cfg: AmpConfig, src: dict[str, Any]) -> AmpConfig:
+    """``cfg`` with the actor/discriminator architecture and ``amp_obs_steps`` of the checkpoint config ``src``.
+
+    The actor and the discriminator are loaded unchanged, so their shapes come from the
+    checkpoint, whatever the preset says; the critic (new) keeps the preset's ``critic_hidden``.
+    """
+    src_net = src.get("net", {})
+    net = replace(cfg.net, **{k: (tuple(v) if isinstance(v, list) else v)
+                              for k, v in src_net.items() if k in ACTOR_NET_FIELDS})
+    return replace(cfg, net=net, amp_obs_steps=int(src.get("amp_obs_steps", cfg.amp_obs_steps)))
 
 
 def fast_bf16() -> bool:

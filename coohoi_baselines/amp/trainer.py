@@ -40,7 +40,7 @@ from ..common.logger import ProgressBar, RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
-from .config import AmpConfig
+from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
 
@@ -71,6 +71,32 @@ def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]
     return m
 
 
+def load_init(cfg: AmpConfig, device: Any) -> tuple[AmpConfig, Optional[dict[str, Any]]]:
+    """The networks ``cfg.init`` names: (``cfg`` with their actor/discriminator shapes, a checkpoint
+    dict whose ``models`` hold ``policy`` and maybe ``discriminator``), or (``cfg``, None) from scratch.
+    A shipped policy file (name or path) gives the actor only; an AMP/MAPPO checkpoint both."""
+    if cfg.from_scratch:
+        return cfg, None
+    from .. import pretrained
+
+    # one read: a shipped policy (name or file) gives the actor only, a trainer checkpoint everything
+    ckpt = load_checkpoint(pretrained.policy_path(cfg.init) or cfg.init, map_location=device)
+    if pretrained.is_policy_blob(ckpt):
+        ckpt = pretrained.as_init_checkpoint(ckpt, cfg.net.log_std_init)
+        # the file holds no log-std: the actor keeps the one its config sets (leg_log_std included)
+        ckpt["models"]["policy"].pop("log_std")
+    elif ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("kind") not in ("amp", "mappo"):
+        raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
+    return adopt_checkpoint_config(cfg, ckpt["config"]), ckpt
+
+
+def load_init_models(init: dict[str, Any], policy: torch.nn.Module, disc: torch.nn.Module) -> None:
+    """``load_init``'s actor (and discriminator, when it has one: a policy file's starts untrained)."""
+    policy.load_state_dict({**policy.state_dict(), **init["models"]["policy"]})
+    if "discriminator" in init["models"]:
+        disc.load_state_dict(init["models"]["discriminator"])
+
+
 def make_adam(params: list, lr: float, impl: str = "fused") -> torch.optim.Adam:
     """Adam over ``params`` with the implementation ``impl`` (``AmpConfig.adam_impl``)."""
     kwargs = {"fused": {"fused": True}, "foreach": {"foreach": True}, "single": {"foreach": False}}[impl]
@@ -86,6 +112,11 @@ class AmpTrainer:
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
         self.out_dir = None if out_dir is None else Path(out_dir)
+        ckpt = self.checkpoint_path
+        resuming = resume and ckpt is not None and ckpt.exists()
+        init = None
+        if not resuming:  # the initialising actor's shapes win over the preset's
+            cfg, init = load_init(cfg, resolve_device(cfg.device))
         self._setup_runtime(cfg)
         self.motion = MotionLibrary.from_file(cfg.motion_set or DEFAULT_MOTION_SET)
         obs_dim, amp_dim = self.env.core.obs_dim, cfg.amp_obs_steps * AMP_FEATURE_DIM
@@ -96,6 +127,8 @@ class AmpTrainer:
         value_norm = RunningValueNorm(shape=1) if cfg.normalize_value else None
         self.value = ValueNet(obs_dim, cfg.net, self.obs_norm, value_norm).to(self.device)
         self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
+        if init is not None:
+            load_init_models(init, self.policy, self.disc)
         self.actor = make_actor(self.policy, distribution=cfg.net.distribution)
         self.critic = make_critic(self.value)
 
@@ -105,8 +138,7 @@ class AmpTrainer:
             self._apply_curriculum()
         self.iteration_count, self.frames = 0, 0
         self.logger: Optional[RunLogger] = None
-        ckpt = self.checkpoint_path
-        if resume and ckpt is not None and ckpt.exists():
+        if resuming:
             self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
         elif ckpt is not None and ckpt.exists():
             raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
@@ -232,16 +264,24 @@ class AmpTrainer:
         return td, amp, t_collect
 
     # ------------------------------------------------------------------ one update
+    @property
+    def actor_trains(self) -> bool:
+        """False during the critic warm-up (the first ``critic_warmup_iters`` iterations)."""
+        return self.iteration_count >= self.cfg.critic_warmup_iters
+
     def iteration(self) -> dict[str, float]:
         """Collect one rollout and update actor, critic, discriminator and normalisers."""
         cfg = self.cfg
+        train_actor = self.actor_trains
         t0 = time.perf_counter()
         td, amp, t_collect = self._rollout()
 
         stats, amp_policy, expert_seen = self._update(td, amp, self._ppo_step)
 
-        # normalisers: fixed during the iteration, folded in after it
-        self.obs_norm.update(td.get((GROUP, "observation")))
+        # normalisers: fixed during the iteration, folded in after it; the observation normaliser
+        # (the actor's input too) only once the actor trains
+        if train_actor:
+            self.obs_norm.update(td.get((GROUP, "observation")))
         if self.style_on:
             self.disc.amp_norm.update(torch.cat([amp_policy] + expert_seen))
 
@@ -249,6 +289,7 @@ class AmpTrainer:
         self.frames += cfg.frames_per_iteration
         dt = time.perf_counter() - t0
         m = self._metrics(td, stats, dt, t_collect)
+        m["train/actor_trains"] = float(train_actor)
         if self.curriculum is not None:
             m.update(self._advance_curriculum(m))
         return m
@@ -320,8 +361,18 @@ class AmpTrainer:
 
     def _ppo_step(self, mb: TensorDictBase, stats: dict[str, list[float]]) -> None:
         out, bounds = self._ppo_loss(mb)
-        loss = out["loss_objective"] + out["loss_critic"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
-        self._optimise(loss if bounds is None else loss + bounds, out, stats, bounds)
+        self._optimise(*self._ppo_total(out, bounds, self.actor_trains), out, stats)
+
+    @staticmethod
+    def _ppo_total(out: TensorDictBase, bounds: Optional[torch.Tensor],
+                   train_actor: bool) -> tuple[torch.Tensor, Optional[torch.Tensor]]:
+        """(loss, bounds loss in it): the critic's alone during the warm-up (the actor's grads stay
+        None, so Adam leaves it untouched), else PPO's objective, critic, entropy and bounds terms."""
+        loss = out["loss_critic"]
+        if not train_actor:
+            return loss, None
+        loss = loss + out["loss_objective"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
+        return (loss, None) if bounds is None else (loss + bounds, bounds)
 
     def _ppo_loss(self, mb: TensorDictBase) -> tuple[TensorDictBase, Optional[torch.Tensor]]:
         """TorchRL's PPO loss terms on ``mb`` and the weighted action-bounds loss on the Gaussian
@@ -332,8 +383,8 @@ class AmpTrainer:
             out = self.loss(mb)
         return out, (coeff * action_bounds_loss(means[-1]) if coeff > 0 else None)
 
-    def _optimise(self, loss: torch.Tensor, out: TensorDictBase, stats: dict[str, list[float]],
-                  bounds: Optional[torch.Tensor] = None) -> None:
+    def _optimise(self, loss: torch.Tensor, bounds: Optional[torch.Tensor], out: TensorDictBase,
+                  stats: dict[str, list[float]]) -> None:
         """One checked Adam step of actor and critic on ``loss``; logs the PPO loss terms of ``out``
         and the action-bounds loss ``bounds`` (already in ``loss``)."""
         check_finite("PPO loss", loss.detach())

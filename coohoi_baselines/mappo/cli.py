@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from coohoi_envs.cli import UsageError, nonnegative_int, positive_int
+from coohoi_envs.cli import positive_int
 from coohoi_envs.objects import OBJECT_CATEGORIES
 
 from ..amp.cli import add_training_arguments, run_training, training_overrides
@@ -15,15 +15,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("mappo", help="MAPPO (+ AMP style reward), cooperative carry, from a single-agent skill")
     p.add_argument("--num-agents", type=positive_int, default=None, help="humanoids per world (default 2)")
     p.add_argument("--object", default=None, choices=sorted(OBJECT_CATEGORIES), help="object category (default long_box)")
-    p.add_argument("--init", default=None, metavar="RUN_OR_CHECKPOINT|POLICY|none",
-                   help="AMP run/checkpoint whose actor and discriminator start the training, or a shipped "
-                        "policy (coohoi_baselines.pretrained name or file: the actor, discriminator untrained); "
-                        "'none' = from scratch")
     add_training_arguments(p, PRESETS, frames="world-steps to train for (N agent-steps each)",
                            set_example="lr=3e-5 num_epochs=4 net.critic_hidden=256,128",
                            env_set_example="mass=15,25 target_distance=2,5")
-    p.add_argument("--critic-warmup", type=nonnegative_int, default=None, metavar="ITERS",
-                   help="critic-only iterations before the actor trains (preset's by default)")
     p.add_argument("--no-stand-point", action="store_true", help="ablation: stand-point observation zeroed")
     p.add_argument("--no-dynamics-obs", action="store_true",
                    help="ablation: each agent observes the whole object's bounding box instead of its handle's "
@@ -35,8 +29,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def config_from_args(args: argparse.Namespace) -> MappoConfig:
     """The run's config: the preset, ``--set``/``--env-set`` and the named flags (flags win)."""
-    overrides = training_overrides(args, MappoConfig, num_agents=args.num_agents, object=args.object, init=args.init,
-                                   critic_warmup_iters=args.critic_warmup)
+    overrides = training_overrides(args, MappoConfig, num_agents=args.num_agents, object=args.object)
     for flag in ("no_stand_point", "no_dynamics_obs", "no_reverse_walk"):
         if getattr(args, flag):
             overrides[flag] = True
@@ -52,14 +45,4 @@ def run(args: argparse.Namespace) -> int:
 def _new_config(args: argparse.Namespace) -> MappoConfig:
     if args.init is None:
         print("note: no --init given: training from scratch (the paper's baseline); pass --init RUN for CooHOI")
-    elif args.init.lower() != "none":
-        from .. import pretrained
-        from ..common.checkpoint import resolve_checkpoint
-
-        if pretrained.policy_path(args.init) is None:
-            try:
-                resolve_checkpoint(args.init)
-            except FileNotFoundError:
-                raise UsageError(f"--init {args.init}: neither a run / checkpoint nor a policy "
-                                 f"(shipped: {pretrained.available() or 'none'})") from None
     return config_from_args(args)

@@ -8,16 +8,12 @@ say how many agents carry which object, where the shared actor and the discrimin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
-from ..amp.config import AmpConfig, fast_bf16
+from ..amp.config import ACTOR_NET_FIELDS, AmpConfig, adopt_checkpoint_config, fast_bf16
 from ..amp.config import preset as amp_preset
 from ..common.networks import NetConfig
-
-# network fields that must equal the initialising checkpoint's, so its actor loads unchanged
-ACTOR_NET_FIELDS = ("actor_hidden", "activation", "distribution", "log_std_init", "leg_log_std", "learn_log_std", "obs_clip",
-                    "disc_hidden")
 
 
 @dataclass
@@ -31,8 +27,6 @@ class MappoConfig(AmpConfig):
     env_id: str = "coohoi/coop_carry_v0"  # informational; the env is CoopCarryTorchEnv(num_agents, object)
     num_agents: int = 2
     object: str = "long_box"
-    init: str = "none"  # AMP (or MAPPO) run directory / checkpoint, or "none" (from scratch)
-    critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
     critic_input: str = "obs+state"  # V_i(o_i, s) ("obs+state", the paper's Eq. 4) or V(s) ("state")
     # ablations (paper §4.3 "Analysis of CooHOI Framework"); see docs/baselines.md for what each does here
     no_stand_point: bool = False  # env use_stand_point=False: walk to the nearest face, no stand-point obs
@@ -43,15 +37,8 @@ class MappoConfig(AmpConfig):
         super().__post_init__()
         if not isinstance(self.num_agents, int) or self.num_agents < 1:
             raise ValueError(f"num_agents must be a positive int, got {self.num_agents!r}")
-        if not isinstance(self.critic_warmup_iters, int) or self.critic_warmup_iters < 0:
-            raise ValueError(f"critic_warmup_iters must be an int >= 0, got {self.critic_warmup_iters!r}")
         if self.critic_input not in ("obs+state", "state"):
             raise ValueError(f"critic_input={self.critic_input!r}; choose 'obs+state' or 'state'")
-        self.init = str(self.init) if self.init else "none"
-
-    @property
-    def from_scratch(self) -> bool:
-        return self.init.lower() == "none"
 
     @property
     def frames_per_iteration(self) -> int:
@@ -88,14 +75,4 @@ def preset(name: str, **overrides: Any) -> MappoConfig:
     return amp_preset(name, PRESETS, **overrides)
 
 
-def adopt_checkpoint_config(cfg: MappoConfig, src: dict[str, Any]) -> MappoConfig:
-    """``cfg`` with the actor/discriminator architecture and ``amp_obs_steps`` of the checkpoint config ``src``.
-
-    The actor and the discriminator are loaded unchanged, so their shapes come from the
-    checkpoint, whatever the preset says; the critic (new: its input is the global state) keeps
-    the preset's ``critic_hidden``.
-    """
-    src_net = src.get("net", {})
-    net = replace(cfg.net, **{k: (tuple(v) if isinstance(v, list) else v)
-                              for k, v in src_net.items() if k in ACTOR_NET_FIELDS})
-    return replace(cfg, net=net, amp_obs_steps=int(src.get("amp_obs_steps", cfg.amp_obs_steps)))
+__all__ = ["ACTOR_NET_FIELDS", "MappoConfig", "PRESETS", "adopt_checkpoint_config", "preset"]

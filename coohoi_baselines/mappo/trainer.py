@@ -35,7 +35,7 @@ from coohoi_envs.humanoid import NUM_DOF
 from coohoi_envs.terms.observations import AMP_FEATURE_DIM
 from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
 
-from ..amp.trainer import CHECKPOINT_FORMAT, INFO, AmpTrainer
+from ..amp.trainer import INFO, AmpTrainer, load_init, load_init_models
 from ..common.checkpoint import CHECKPOINT_NAME, load_checkpoint
 from ..common.collect import GROUP
 from ..common.device import resolve_device
@@ -43,7 +43,7 @@ from ..common.logger import RunLogger
 from ..common.networks import Discriminator
 from ..common.normalization import RunningValueNorm
 from .ablations import env_switches, motion_library
-from .config import MappoConfig, adopt_checkpoint_config
+from .config import MappoConfig
 from .networks import CentralValue, build_policy, make_central_critic, make_shared_actor
 
 OBS = (GROUP, "observation")
@@ -77,17 +77,8 @@ class MappoTrainer(AmpTrainer):
         if ckpt_path is not None and ckpt_path.exists() and not resume:
             raise FileExistsError(f"{ckpt_path} exists: pass resume=True (--resume) to continue, or pick a new --out")
         init_ckpt = None
-        if not cfg.from_scratch and not resuming:  # the single-agent skill: its shapes win over the preset's
-            from .. import pretrained
-
-            # one read: a shipped policy (name or file) gives the actor only, a trainer checkpoint everything
-            init_ckpt = load_checkpoint(pretrained.policy_path(cfg.init) or cfg.init,
-                                        map_location=resolve_device(cfg.device))
-            if pretrained.is_policy_blob(init_ckpt):
-                init_ckpt = pretrained.as_init_checkpoint(init_ckpt, cfg.net.log_std_init)
-            elif init_ckpt.get("format") != CHECKPOINT_FORMAT or init_ckpt.get("kind") not in ("amp", "mappo"):
-                raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
-            cfg = adopt_checkpoint_config(cfg, init_ckpt["config"])
+        if not resuming:  # the single-agent skill: its shapes win over the preset's
+            cfg, init_ckpt = load_init(cfg, resolve_device(cfg.device))
         self._setup_runtime(cfg)
         self.n_agents = self.env.n_agents
         self.motion = motion_library(cfg.motion_set, cfg.no_reverse_walk)
@@ -99,9 +90,7 @@ class MappoTrainer(AmpTrainer):
         self.value = CentralValue(obs_dim, self.n_agents, cfg.net, cfg.critic_input, value_norm).to(self.device)
         self.disc = Discriminator(amp_dim, cfg.net).to(self.device)
         if init_ckpt is not None:
-            self.policy.load_state_dict(init_ckpt["models"]["policy"])
-            if "discriminator" in init_ckpt["models"]:  # a policy file has none: it starts untrained
-                self.disc.load_state_dict(init_ckpt["models"]["discriminator"])
+            load_init_models(init_ckpt, self.policy, self.disc)
         self.actor = make_shared_actor(self.policy, cfg.net.distribution)
         self.critic = make_central_critic(self.value)
 
@@ -118,11 +107,6 @@ class MappoTrainer(AmpTrainer):
     @property
     def checkpoint_path(self) -> Optional[Path]:
         return None if self.out_dir is None else self.out_dir / CHECKPOINT_NAME
-
-    @property
-    def actor_trains(self) -> bool:
-        """False during the critic warm-up (the first ``critic_warmup_iters`` iterations)."""
-        return self.iteration_count >= self.cfg.critic_warmup_iters
 
     # ------------------------------------------------------------------ one update
     def iteration(self) -> dict[str, float]:
@@ -154,13 +138,7 @@ class MappoTrainer(AmpTrainer):
             # advantages are normalised jointly over the minibatch and all agents (shared actor): intended
             warnings.filterwarnings("ignore", message="You requested advantage normalization")
             out, bounds = self._ppo_loss(mb)
-        loss = out["loss_critic"]
-        if not train_actor:
-            bounds = None
-        else:
-            loss = loss + out["loss_objective"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
-            loss = loss if bounds is None else loss + bounds
-        self._optimise(loss, out, stats, bounds)  # during warm-up the actor's grads are None: Adam leaves it untouched
+        self._optimise(*self._ppo_total(out, bounds, train_actor), out, stats)
 
     def _metrics(self, td: TensorDictBase, stats: dict[str, list[float]], dt: float, t_collect: float) -> dict:
         """Shared metrics (AMP's names: means over agents) plus ``agent{i}/...`` per agent."""
