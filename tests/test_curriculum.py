@@ -178,7 +178,8 @@ def test_env_overrides_merge_into_the_presets_task():
     cfg = preset("cpu-curriculum", env_kwargs={"mass": (3.0, 3.0)})
     assert cfg.env_kwargs["mass"] == (3.0, 3.0) and cfg.env_kwargs["layout"] == "aligned"
     args = argparse.Namespace(set=[], env_set=[], num_envs=None, total_frames=None, seed=None, device=None,
-                              checkpoint_every=None, workers=None, collector=None, ray_address=None)
+                              checkpoint_every=None, workers=None, collector=None, ray_address=None,
+                              init=None, critic_warmup=None)
     cfg = preset("cpu-curriculum", **training_overrides(args))
     assert cfg.env_kwargs["agent_distance"] == (1.0, 3.0) and cfg.curriculum.enabled
 
