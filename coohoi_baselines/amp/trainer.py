@@ -82,16 +82,15 @@ def load_init(cfg: AmpConfig, device: Any) -> tuple[AmpConfig, Optional[dict[str
     # one read: a shipped policy (name or file) gives the actor only, a trainer checkpoint everything
     ckpt = load_checkpoint(pretrained.policy_path(cfg.init) or cfg.init, map_location=device)
     if pretrained.is_policy_blob(ckpt):
-        ckpt = pretrained.as_init_checkpoint(ckpt, cfg.net.log_std_init)
-        # the file holds no log-std: the actor keeps the one its config sets (leg_log_std included)
-        ckpt["models"]["policy"].pop("log_std")
+        ckpt = pretrained.as_init_checkpoint(ckpt)
     elif ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("kind") not in ("amp", "mappo"):
         raise ValueError(f"--init {cfg.init}: not an AMP/MAPPO checkpoint")
     return adopt_checkpoint_config(cfg, ckpt["config"]), ckpt
 
 
 def load_init_models(init: dict[str, Any], policy: torch.nn.Module, disc: torch.nn.Module) -> None:
-    """``load_init``'s actor (and discriminator, when it has one: a policy file's starts untrained)."""
+    """``load_init``'s actor (and discriminator, when it has one: a policy file's starts untrained);
+    parameters it lacks (a policy file's log-std) keep their freshly configured values."""
     policy.load_state_dict({**policy.state_dict(), **init["models"]["policy"]})
     if "discriminator" in init["models"]:
         disc.load_state_dict(init["models"]["discriminator"])

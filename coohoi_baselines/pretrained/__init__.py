@@ -115,24 +115,24 @@ def load(name: Union[str, Path]) -> PretrainedPolicy:
     return PretrainedPolicy(blob).eval()
 
 
-def as_init_checkpoint(blob: dict[str, Any], log_std_init: float) -> dict[str, Any]:
-    """A loaded policy file as the part of a trainer checkpoint that MAPPO's ``--init`` reads: the
-    actor's state dict (normaliser unfolded, its sample count kept so training refines rather than
-    resets it; fixed log-std ``log_std_init``, which the file does not hold) and the network config
-    fields of its shape. There is no discriminator in a policy file: it starts untrained."""
+def as_init_checkpoint(blob: dict[str, Any]) -> dict[str, Any]:
+    """A loaded policy file as the part of a trainer checkpoint that ``--init`` reads: the actor's
+    state dict (normaliser unfolded, its sample count kept so training refines rather than resets
+    it) and the network config fields of its shape. The file holds no log-std, so the state dict
+    has none: the actor keeps the fixed one its own config sets (``leg_log_std`` included). There
+    is no discriminator in a policy file either: it starts untrained."""
     weights = blob["weights"]
     state: dict[str, torch.Tensor] = {
         "obs_norm.mean": blob["obs_mean"].double(),
         "obs_norm.var": (blob["obs_std"].double() ** 2 - NORM_EPS).clamp_min(0.0),
         # a file without a count: as if from a long run, so the first update does not overwrite it
         "obs_norm.count": torch.tensor(float(blob.get("obs_count") or 1e6), dtype=torch.float64),
-        "log_std": torch.full((int(weights[-1].shape[0]),), float(log_std_init)),
     }
     for i in range(0, len(weights), 2):  # build_mlp: Linear at 0, 2, 4, ... with activations between
         state[f"mlp.{i}.weight"], state[f"mlp.{i}.bias"] = weights[i].float(), weights[i + 1].float()
     hidden = [int(w.shape[0]) for w in weights[0:-2:2]]
     net = {"actor_hidden": hidden, "activation": str(blob["activation"]), "obs_clip": float(blob["obs_clip"]),
-           "distribution": "normal", "learn_log_std": False, "log_std_init": float(log_std_init)}
+           "distribution": "normal", "learn_log_std": False}
     return {"kind": "pretrained", "config": {"net": net}, "models": {"policy": state}, "name": blob.get("name", "")}
 
 
