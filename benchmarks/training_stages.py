@@ -18,7 +18,7 @@ import csv
 import math
 from pathlib import Path
 
-STARTS = ("holding", "grip", "stand_point", "default")  # those with no ended episode are left out
+STARTS = ("holding", "lift", "grip", "stand_point", "default")  # those with no ended episode are left out
 STAGES = ("fell", "reached", "gripped", "lifted", "halfway", "success")
 EXTRA = ("curriculum/holding_target_scale", "curriculum/approach_scale", "curriculum/default", "disc/acc_policy",
          "reward/style", "reward/task")

@@ -225,14 +225,16 @@ def _cpu_curriculum() -> AmpConfig:
     # a step or two from the stand point at first (session 7's never walked the 0.35–2.5 m)
     net = replace(base.net, init_action="standing_legs")
     # grip starts (hands on the resting box's grip points, the pick-up clip's last frame before the
-    # lift) take part of the stand-point share: session 8's stand-point starts gripped but never
-    # lifted. 500 episodes per widening step: 1000 default-start episodes of 10 s at a quarter of
-    # the starts took ~10 min a step, and the approach had four steps to go in a 2-h run
+    # lift) and lift starts (its frames during the lift, box 0–0.7 m up) between them and the holding
+    # starts: in sessions 8–9 neither stand-point nor grip starts ever produced a lift, so the lift
+    # is learnt backwards from the box in the air. 500 episodes per widening step: 1000
+    # default-start episodes of 10 s at a quarter of the starts took ~10 min a step. Approach steps
+    # of 0.1: session 9's walk fell apart when its 0.2 → 0.4 step came (falls 0.41 → 0.82–0.89)
     curriculum = CurriculumConfig(
-        enabled=True, approach_scale_start=0.2, widen_min_episodes=500,
-        mix_start={"holding": 0.3, "grip": 0.25, "stand_point": 0.2, "default": 0.25},
-        mix_carried={"holding": 0.2, "grip": 0.2, "stand_point": 0.3, "default": 0.3},
-        mix_lifted={"holding": 0.15, "grip": 0.1, "stand_point": 0.2, "default": 0.55})
+        enabled=True, approach_scale_start=0.2, approach_scale_step=0.1, widen_min_episodes=500,
+        mix_start={"holding": 0.25, "lift": 0.2, "grip": 0.15, "stand_point": 0.1, "default": 0.3},
+        mix_carried={"holding": 0.15, "lift": 0.2, "grip": 0.15, "stand_point": 0.15, "default": 0.35},
+        mix_lifted={"holding": 0.1, "lift": 0.1, "grip": 0.1, "stand_point": 0.15, "default": 0.55})
     return replace(base, env_kwargs=env, curriculum=curriculum, net=net, total_frames=20_000_000,
                    task_reward_weight=1.0, style_reward_weight=0.0)
 

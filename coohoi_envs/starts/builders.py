@@ -1,6 +1,6 @@
 """Curriculum starts (docs/env.md "Task layouts and starts"): where an episode begins.
 
-Five start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
+Six start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
 
 - ``default``: standing at rest at the drawn position and heading (SPEC §3);
 - ``reference``: a random motion-library frame (``reference_init``), velocities × ``reference_velocity_scale``;
@@ -8,6 +8,9 @@ Five start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mi
   hands open beside the grip faces), box resting, at rest — the start of the lift;
 - ``grip``: as ``stand_point``, in the pick-up clip's last frame before the lift (hands squeezed
   into the grip faces, box still resting, at the clip's size) — the start of the lift alone;
+- ``lift``: a pick-up clip frame during the lift, from the grip frame to the box's highest point
+  (hands squeezing, box bottom 0–0.7 m up), at rest — the lift's reverse curriculum between
+  ``grip`` (box on the floor) and ``holding`` (box up);
 - ``holding``: a carry-clip frame with the box squeezed between the hands and lifted, at rest
   (zero velocities: at the clip's walking speed, frozen PD targets drop the box) — the start of the carry.
 
@@ -34,6 +37,7 @@ PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far ou
 GRIP_DEPTH = 0.01  # m: a grip frame has both hand spheres at least this far into the grip faces
 HAND_CLEARANCE = 0.01  # m: stand-point starts keep the hands this far outside the box's side faces
 PICK_UP_TAG = "pick_up"
+LIFT_TOP_TOL = 0.01  # m: the lift ends where the pick-up clip's box is this close to its highest point
 
 
 @lru_cache(maxsize=1)
@@ -48,6 +52,13 @@ _FRAMES: "weakref.WeakKeyDictionary[object, dict]" = weakref.WeakKeyDictionary()
 def pre_grasp_frame(library) -> int:
     """Global frame index (cached per library) of the pick-up clip's pre-grasp pose: see ``_pick_up_frames``."""
     return _cached_frames(library)["pre_grasp"]
+
+
+def lift_frames(library) -> tuple[int, int]:
+    """(first, last) global frame indices (cached per library) of the pick-up clip's lift: from the
+    grip frame to the first frame with the box within LIFT_TOP_TOL of its highest point."""
+    f = _cached_frames(library)
+    return f["grip"], f["top"]
 
 
 def grip_frame(library) -> int:
@@ -65,7 +76,8 @@ def _pick_up_frames(library) -> dict:
     """Global frame indices of the pick-up clip's two start poses, the box still at rest in both:
     ``pre_grasp``, both hands at least PRE_GRASP_GAP outside its side faces, hands lowest (reached
     down, not yet closed); ``grip``, the last frame with both hands GRIP_DEPTH or more into the
-    faces (closed, about to lift)."""
+    faces (closed, about to lift); ``top``, the first frame after it with the box within
+    LIFT_TOP_TOL of its highest point (the lift done)."""
     ids = np.flatnonzero(clips_tagged(library, PICK_UP_TAG) & library.clip_has_object)
     if ids.size == 0:
         raise ValueError("stand_point starts need a pick-up clip (tag 'pick_up', with a box) in the motion set")
@@ -83,8 +95,10 @@ def _pick_up_frames(library) -> dict:
         raise ValueError(f"clip {library.clip_names[c]!r} has no pre-grasp frame (box at rest, hands open) "
                          "or no grip frame (box at rest, hands closed on it)")
     z = hands[..., 2].mean(axis=1)
+    grip = int(np.flatnonzero(closed)[-1])
+    top = grip + int(np.argmax(obj[grip:, 2] >= obj[grip:, 2].max() - LIFT_TOP_TOL))
     return {"pre_grasp": int(sl.start + np.flatnonzero(ok)[np.argmin(z[ok])]),
-            "grip": int(sl.start + np.flatnonzero(closed)[-1])}
+            "grip": int(sl.start + grip), "top": int(sl.start + top)}
 
 
 def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray,
@@ -136,6 +150,18 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
                  object_rows=np.zeros(0, dtype=np.int64), object_qvel=np.zeros((0, 6)))
 
 
+def lift_start(asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndarray, rng: np.random.Generator,
+               rows: np.ndarray) -> Start:
+    """Lift starts: a pick-up clip frame between its grip frame and the top of the lift (``lift_frames``),
+    placed at the drawn position and heading with the box in the hands, humanoid and box at rest."""
+    first, last = lift_frames(library)
+    c = int(np.searchsorted(library.frame_offset, first, side="right") - 1)
+    fps = float(library.fps[c])
+    t = ((first - library.frame_offset[c]) / fps, (last - library.frame_offset[c]) / fps)
+    clips = np.arange(library.num_clips) == c
+    return reference_start(asset, library, d, handle_mats, rng, rows, clips=clips, velocity_scale=0.0, time_range=t)
+
+
 def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
     """(k,) smallest distance of a hand sphere's surface outside the object's bounding box in
     worlds ``worlds`` of a CarryCore (m; negative: a hand is inside)."""
@@ -152,13 +178,13 @@ def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
 def check_mix_supported(core, probs: np.ndarray, mix) -> None:
     """Fail now, with the reason, if a core cannot build a start its mix ``probs`` (over START_TYPES) asks for."""
 
-    for name in ("holding", "grip"):
+    for name in ("holding", "grip", "lift"):
         if probs[START_TYPES.index(name)] > 0 and (core.A != 1 or core.asset.name not in HOI_CATEGORIES):
             raise ValueError(f"start_mix {dict(mix)!r}: {name} starts need a single agent and one of "
                              f"{HOI_CATEGORIES} (the clips hold a box)")
-    if probs[START_TYPES.index("stand_point")] > 0 or probs[START_TYPES.index("grip")] > 0:
+    if any(probs[START_TYPES.index(name)] > 0 for name in ("stand_point", "grip", "lift")):
         if core.A != 1:
-            raise ValueError(f"start_mix {dict(mix)!r}: stand_point and grip starts are single-agent")
+            raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip and lift starts are single-agent")
         pre_grasp_frame(core.motions)  # raises if the motion set has no pick-up clip
 
 
@@ -177,7 +203,17 @@ def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
-    st = holding_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows)
+    return _nearer_target(core, d, rows, holding_start(core.asset, core.motions, d, core.pool.handle_mat[0],
+                                                       core.rng, rows))
+
+
+def _lift_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
+    return _nearer_target(core, d, rows, lift_start(core.asset, core.motions, d, core.pool.handle_mat[0],
+                                                    core.rng, rows))
+
+
+def _nearer_target(core, d: EpisodeDraw, rows: np.ndarray, st: Start) -> Start:
+    """Starts with the box in the hands (holding, lift) take the carry curriculum's target distance."""
     s = core.holding_target_scale
     if s != 1.0 and st.object_rows.size:  # the carry curriculum: the target nearer the held box
         w = rows[st.object_rows]
@@ -189,7 +225,7 @@ def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 # default start is the draw itself
 START_BUILDERS = {START_TYPES.index(name): build for name, build in (
     ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows),
-    ("grip", _grip_rows))}
+    ("grip", _grip_rows), ("lift", _lift_rows))}
 
 LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box corner this high
 
@@ -206,4 +242,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "grip_frame", "hand_radius", "pre_grasp_frame", "stand_point_start"]
+           "clips_tagged", "grip_frame", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]

@@ -40,12 +40,15 @@ def clips_tagged(library, tag: str) -> np.ndarray:
 def reference_start(
     asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndarray, rng: np.random.Generator,
     rows: np.ndarray, clips: np.ndarray | None = None, velocity_scale: float = 1.0,
+    time_range: tuple[float, float] | None = None,
 ) -> Start:
     """Reference starts for worlds ``rows`` of a reset (single agent with a box: HOI frames place
     the object); edits ``d`` for those whose object follows the clip.
 
     ``clips``: (C,) bool, the library clips allowed (all by default); ``velocity_scale`` multiplies
-    the clip's humanoid and object velocities (0: start at rest in the frame's pose).
+    the clip's humanoid and object velocities (0: start at rest in the frame's pose);
+    ``time_range``: (t0, t1) s, clip times drawn uniformly from it (all clips allowed must be long
+    enough), instead of anywhere in the clip.
     """
     n, A = d.agent_yaw.shape
     with_object = A == 1 and asset.name in HOI_CATEGORIES
@@ -59,7 +62,8 @@ def reference_start(
     clip_ids = rng.choice(library.num_clips, size=k * A, p=weights / weights.sum())
     from ..motions import place_states  # local: the env core does not need the motion package otherwise
 
-    states = library.sample_states(k * A, rng, clip_ids=clip_ids)
+    times = None if time_range is None else rng.uniform(*time_range, size=k * A)
+    states = library.sample_states(k * A, rng, clip_ids=clip_ids, times=times)
     placed = place_states(states, d.agent_pos[rows].reshape(-1, 2), d.agent_yaw[rows].reshape(-1))
     qpos = placed["qpos"].reshape(k, A, -1)
     qvel = placed["qvel"].reshape(k, A, -1) * velocity_scale
