@@ -15,7 +15,7 @@ from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.rotations import yaw_of
 from coohoi_envs.scripted.start_stability import start_stability
-from coohoi_envs.starts.builders import bottom_height, grip_frame, pre_grasp_frame
+from coohoi_envs.starts.builders import bottom_height, grip_frame, lift_frames, pre_grasp_frame
 
 CODE = {name: i for i, name in enumerate(START_TYPES)}
 
@@ -209,6 +209,36 @@ def test_holding_start_box_squeezed_and_lifted_at_rest():
     assert np.abs(core._qvel).max() == 0.0
     names = [core.motions.clip_names[i] for i in range(core.motions.num_clips)]
     assert any("carry" in n for n in names)
+
+
+def test_lift_start_squeezes_the_box_between_floor_and_carry_height_at_rest():
+    """The lift's reverse curriculum: pick-up clip frames from the grip to the top of the lift,
+    box between the hands at heights from the floor up to the holding starts', humanoid at rest."""
+    core = CarryCore(CarryConfig(start_mix={"lift": 1.0}, **PRESETS["easy_aligned"]), num_worlds=64, seed=5)
+    core.reset()
+    assert np.all(core.start_type == CODE["lift"])
+    first, last = lift_frames(core.motions)
+    assert first == grip_frame(core.motions) and last - first >= 20  # a lift of >= 0.67 s at 30 fps
+    lib = core.motions
+    assert lib.object_pos[last, 2] - lib.object_pos[first, 2] > 0.6  # the clip raises the box > 0.6 m
+    b = bottom_height(core)
+    assert b.min() < 0.1 and b.max() > 0.5 and np.all(b >= -1e-6)  # spread over the whole lift
+    np.testing.assert_allclose(core.scale, 1.0)  # the clip's box
+    hands = core._xpos[:, core.idx.body[0][list(HAND_INDEX)]]
+    obj = core._xpos[:, core.idx.object_body]
+    assert np.all(np.linalg.norm(hands.mean(axis=1)[:, :2] - obj[:, :2], axis=1) < 0.05)  # box between the hands
+    assert np.all(core._hand_clearance(np.arange(core.B)) < 0.0)  # squeezed into its faces
+    assert np.abs(core._qvel).max() == 0.0
+    # PD holding the pose stays up; the target follows the box, and the carry curriculum's knob moves it
+    st = start_stability("lift", worlds=32, seconds=1.0, seed=0)
+    assert st["up"] >= 0.9 and st["lifted_at_start"] > 0.5, st
+    near = CarryCore(CarryConfig(start_mix={"lift": 1.0}, holding_target_scale=0.5, **PRESETS["easy_aligned"]),
+                     num_worlds=64, seed=5)
+    near.reset()
+    full = core.target_pos[:, :2] - obj[:, :2]
+    np.testing.assert_allclose(near.target_pos[:, :2] - near._xpos[:, near.idx.object_body, :2], 0.5 * full, atol=1e-9)
+    with pytest.raises(ValueError, match="lift starts need a single agent"):
+        CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"lift": 1.0}), num_worlds=1)
 
 
 def test_holding_target_scale_brings_the_target_nearer_the_held_box():
