@@ -73,7 +73,8 @@ def _cached_frames(library) -> dict:
 
 
 def _pick_up_frames(library) -> dict:
-    """Global frame indices of the pick-up clip's two start poses, the box still at rest in both:
+    """The pick-up clip (``clip``, its library index) and global frame indices in it: two start
+    poses, the box still at rest in both:
     ``pre_grasp``, both hands at least PRE_GRASP_GAP outside its side faces, hands lowest (reached
     down, not yet closed); ``grip``, the last frame with both hands GRIP_DEPTH or more into the
     faces (closed, about to lift); ``top``, the first frame after it with the box within
@@ -97,7 +98,7 @@ def _pick_up_frames(library) -> dict:
     z = hands[..., 2].mean(axis=1)
     grip = int(np.flatnonzero(closed)[-1])
     top = grip + int(np.argmax(obj[grip:, 2] >= obj[grip:, 2].max() - LIFT_TOP_TOL))
-    return {"pre_grasp": int(sl.start + np.flatnonzero(ok)[np.argmin(z[ok])]),
+    return {"clip": c, "pre_grasp": int(sl.start + np.flatnonzero(ok)[np.argmin(z[ok])]),
             "grip": int(sl.start + grip), "top": int(sl.start + top)}
 
 
@@ -113,7 +114,7 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     press into its faces as in the clip.
     """
     g = grip_frame(library) if squeeze else pre_grasp_frame(library)
-    c = int(np.searchsorted(library.frame_offset, g, side="right") - 1)
+    c = _cached_frames(library)["clip"]
     clip_half = 0.5 * library.object_size[c]
     # the clip frame relative to its box: heading frame of the humanoid, which faces the box
     yaw0 = yaw_of(library.qpos[g, 3:7][None])[0]
@@ -155,7 +156,7 @@ def lift_start(asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndar
     """Lift starts: a pick-up clip frame between its grip frame and the top of the lift (``lift_frames``),
     placed at the drawn position and heading with the box in the hands, humanoid and box at rest."""
     first, last = lift_frames(library)
-    c = int(np.searchsorted(library.frame_offset, first, side="right") - 1)
+    c = _cached_frames(library)["clip"]
     fps = float(library.fps[c])
     t = ((first - library.frame_offset[c]) / fps, (last - library.frame_offset[c]) / fps)
     clips = np.arange(library.num_clips) == c
