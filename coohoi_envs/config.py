@@ -91,6 +91,9 @@ class CarryConfig:
     face_weight: float = 0.0  # r_face's weight (the released code's 0; reported in info either way)
     lift_threshold: float = 0.05  # "lifted": the object's lowest corner this high above the floor, m
     lift_height: float = 0.3  # r_lift is 1 from this bottom height up, m
+    # r_held = exp(-held_sharpness · mean squared hand-grip distance). SPEC §5's 5 pays 0.95 with both
+    # hands 0.1 m off their grip points, so letting go of a lifted box costs almost nothing there.
+    held_sharpness: float = 5.0
     near_radius: float = 0.5  # "near": object centre this close (xy) to the target's, m
     place_radius: float = 0.2
     success_radius: float = 0.2
@@ -170,8 +173,10 @@ class CarryConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        if not (isinstance(self.lift_height, (int, float)) and math.isfinite(self.lift_height) and self.lift_height > 0):
-            raise ValueError(f"lift_height must be a finite number > 0, got {self.lift_height!r}")
+        for name in ("lift_height", "held_sharpness"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
         if not sum(w) + self.face_weight > 0:
             raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r}: some weight must be > 0")
         if not isinstance(self.termination_grace_steps, int) or self.termination_grace_steps < 0:

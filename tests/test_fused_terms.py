@@ -83,6 +83,9 @@ CONFIGS = {
     "variants": CarryConfig(object="box", dimension_variants=4),
     "coop_shared": CarryConfig(**COOP_DEFAULTS, shared_reward=True),
     "coop_no_stand_point_whole": CarryConfig(**COOP_DEFAULTS, use_stand_point=False, whole_object_obs=True),
+    # hands metres from their grip points: r_held is ~0 at SPEC's sharpness 5 and ~0.5 at 0.2, so a
+    # path that ignored the field would differ from the other
+    "held_sharpness": CarryConfig(held_sharpness=0.2),
 }
 
 

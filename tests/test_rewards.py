@@ -55,6 +55,11 @@ def test_held_reward_per_hand_grip_points_and_placed_branch():
     # both hands at the mid point h (the released code's mean-hand optimum) is not a grip
     mid = np.broadcast_to(grips[0].mean(axis=0), (2, 3))
     assert rewards.held_reward(mid, grips[0], False) == pytest.approx(math.exp(-5 * 0.5 * 2 * 0.0625))
+    # a sharper r_held: both hands 0.1 m off pay 0.95 at SPEC's 5 and 0.82 at 20; placed stays 1
+    off = grips[:2] + [0.1, 0.0, 0.0]
+    assert rewards.held_reward(off, grips[:2], False)[0] == pytest.approx(math.exp(-0.05))
+    sharp = rewards.held_reward(off, grips[:2], np.array([False, True]), sharpness=20.0)
+    assert sharp[0] == pytest.approx(math.exp(-0.2)) and sharp[1] == 1.0
 
 
 def test_lift_reward_bottom_height_and_near():

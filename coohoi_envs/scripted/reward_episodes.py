@@ -139,7 +139,7 @@ def episode_terms(kind: str, draws: EasyDraws, cfg: CarryConfig = CarryConfig(),
     placed = terminations.placed(obj_pos, target, lifted, cfg.place_radius)
     terms = {
         "reward_walk": rewards.walk_reward(root, root_vel, heading, stand, held, lifted, cfg.target_speed),
-        "reward_held": rewards.held_reward(hands, grip_world, placed),
+        "reward_held": rewards.held_reward(hands, grip_world, placed, cfg.held_sharpness),
         "reward_lift": rewards.lift_reward(bottom, near, cfg.lift_height),
         "reward_carry": rewards.carry_reward(obj_pos, target, obj_quat, target_quat, lifted, cfg.near_radius),
         "reward_face": rewards.face_reward(root, root_vel, heading, target, cfg.face_backward),

@@ -42,7 +42,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS = range(7)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT) = range(16)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K) = range(17)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -56,7 +56,8 @@ def pack_config(cfg) -> Settings:
                       cfg.face_backward, cfg.termination_grace_steps, cfg.max_episode_steps], dtype=np.int64)
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
-                       *cfg.task_weights, cfg.face_weight, cfg.fall_root_height], dtype=np.float64)
+                       *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness],
+                      dtype=np.float64)
     return Settings(flags=flags, params=params)
 
 
@@ -295,7 +296,7 @@ def _carry_terms(worlds, with_rewards,
                 speed = ux * rv[0] + uy * rv[1]
                 r_speed = math.exp(-2.0 * max(0.0, params[P_TARGET_SPEED] - speed) ** 2) if speed > 0.0 else 0.0
                 r_walk = (math.exp(-2.0 * d * d) + r_speed + max(0.0, ux * c + uy * s)) / 3.0
-            r_held = 1.0 if placed else math.exp(-5.0 * 0.5 * e2_hands)
+            r_held = 1.0 if placed else math.exp(-params[P_HELD_K] * 0.5 * e2_hands)
             gx, gy = tp[0] - rp[0], tp[1] - rp[1]
             sigma = 1.0
             if flags[F_BACKWARD] and c * gx + s * gy < 0.0:

@@ -136,7 +136,7 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     heading = np.stack((k.c, k.s), axis=-1)
     r_walk = rewards.walk_reward(k.root_pos, k.root_vel, heading, walk_target(core, k), k.handle[1],
                                  is_lifted[:, None], cfg.target_speed)
-    r_held = rewards.held_reward(hands(k), k.grip, is_placed[:, None])
+    r_held = rewards.held_reward(hands(k), k.grip, is_placed[:, None], cfg.held_sharpness)
     r_lift = rewards.lift_reward(k.bottom, is_near, cfg.lift_height)
     r_carry = rewards.carry_reward(k.obj_pos, k.target_pos, k.obj_quat, k.target_quat, is_lifted, cfg.near_radius)
     r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None], cfg.face_backward)

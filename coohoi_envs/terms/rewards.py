@@ -48,11 +48,13 @@ def walk_reward(
     return np.where((d <= WALK_DONE_RADIUS) | np.asarray(lifted, dtype=bool), 1.0, r)
 
 
-def held_reward(hand_pos: np.ndarray, grip_points: np.ndarray, placed: np.ndarray) -> np.ndarray:
+def held_reward(hand_pos: np.ndarray, grip_points: np.ndarray, placed: np.ndarray,
+                sharpness: float = 5.0) -> np.ndarray:
     """r_held: each hand at its grip point (``hand_pos``, ``grip_points``: (..., 2, 3), left then
-    right), exp(-5 · mean squared distance); 1 once the object is placed."""
+    right), exp(-sharpness · mean squared distance) (SPEC §5: sharpness 5); 1 once the object is
+    placed."""
     e2 = np.sum((hand_pos - grip_points) ** 2, axis=-1)  # (..., 2)
-    r = np.exp(-5.0 * 0.5 * (e2[..., 0] + e2[..., 1]))
+    r = np.exp(-sharpness * 0.5 * (e2[..., 0] + e2[..., 1]))
     return np.where(np.asarray(placed, dtype=bool), 1.0, r)
 
 
