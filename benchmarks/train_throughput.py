@@ -16,7 +16,7 @@ of ``amp_learning.py``; the preset's own ``env_kwargs`` win):
 Prints each figure with the load average at that moment and the ratio training / env-only;
 exits 1 when the ratio is below ``--target`` (0.6, issue 15).
 
-    python benchmarks/train_throughput.py [--preset cpu] [--workers 0] [--iterations 10] [--update-ab]
+    python benchmarks/train_throughput.py [--preset cpu] [--workers 0] [--collect-ahead] [--iterations 10] [--update-ab]
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def timed_training(tr: AmpTrainer, iterations: int, warmup: int) -> dict:
     collect_s = sum(F / m["time/collect_fps"] for m in rows)
     env_s = sum(F / m["time/env_fps"] for m in rows)
     return {"train_fps": iterations * F / wall, "collect_s": collect_s / iterations, "env_s": env_s / iterations,
-            "reward_gae_s": (parts["rollout"] - collect_s) / iterations,
+            "reward_gae_s": (parts["rollout"] - collect_s) / iterations, "rollout_s": parts["rollout"] / iterations,
             "update_s": (wall - parts["rollout"]) / iterations, "wall_s": wall / iterations}
 
 
@@ -164,6 +164,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="cpu", choices=sorted(PRESETS), help="AMP preset (default cpu)")
     ap.add_argument("--workers", type=int, default=0, help="collector_workers (0: in-process)")
+    ap.add_argument("--collect-ahead", action="store_true",
+                    help="collect_ahead: the next batch collected in a thread during the update")
     ap.add_argument("--num-envs", type=int, default=None, help="worlds (default: the preset's)")
     ap.add_argument("--iterations", type=int, default=10)
     ap.add_argument("--warmup", type=int, default=3)
@@ -174,14 +176,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     base = preset(args.preset)
-    over = {"seed": args.seed, "collector_workers": args.workers,
+    over = {"seed": args.seed, "collector_workers": args.workers, "collect_ahead": args.collect_ahead,
             "env_kwargs": {**easy_env_kwargs(), **base.env_kwargs}}
     if args.num_envs:
         over["num_envs"] = args.num_envs
     cfg = preset(args.preset, **over)
     print(f"# {cpu_name()}, {os.cpu_count()} CPUs ({len(os.sched_getaffinity(0))} usable), torch "
           f"{torch.__version__}, preset {args.preset} (bf16={cfg.bf16}, adam={cfg.adam_impl}), {cfg.num_envs} "
-          f"worlds x horizon {cfg.horizon}, workers {args.workers}, {args.iterations} timed iterations after "
+          f"worlds x horizon {cfg.horizon}, workers {args.workers}, collect_ahead {cfg.collect_ahead}, "
+          f"{args.iterations} timed iterations after "
           f"{args.warmup}; {load()}")
 
     env_before = env_only_fps(cfg, args.env_steps, args.seed)
@@ -190,9 +193,17 @@ def main(argv=None) -> int:
     try:
         r = timed_training(tr, args.iterations, args.warmup)
         print(f"training:                         {r['train_fps']:8.0f} frames/s   {load()}")
-        print(f"  per iteration {r['wall_s']:.3f} s = collection {r['collect_s']:.3f} (env step {r['env_s']:.3f}) "
-              f"+ style reward and GAE {r['reward_gae_s']:.3f} + updates {r['update_s']:.3f}; "
-              f"in-run env {cfg.frames_per_iteration / r['env_s']:.0f} frames/s", flush=True)
+        if cfg.collect_ahead:  # collection runs beside the update: the wall is not a sum of the parts
+            print(f"  per iteration {r['wall_s']:.3f} s; collection {r['collect_s']:.3f} (env step {r['env_s']:.3f}) "
+                  f"in the background thread; main thread: waiting for the batch + style reward and GAE "
+                  f"{r['rollout_s']:.3f}, updates {r['update_s']:.3f}; in-run env "
+                  f"{cfg.frames_per_iteration / r['env_s']:.0f} frames/s", flush=True)
+            tr._finish_ahead()  # the same-state check below collects in this thread, nothing ahead
+            tr._ahead, tr.cfg.collect_ahead = None, False
+        else:
+            print(f"  per iteration {r['wall_s']:.3f} s = collection {r['collect_s']:.3f} (env step {r['env_s']:.3f}) "
+                  f"+ style reward and GAE {r['reward_gae_s']:.3f} + updates {r['update_s']:.3f}; "
+                  f"in-run env {cfg.frames_per_iteration / r['env_s']:.0f} frames/s", flush=True)
         if args.workers <= 1:
             inside, alone, same = same_states(tr)
             print(f"same states, env ms/step: inside collection {1e3 * inside:.2f}, standalone {1e3 * alone:.2f} "

@@ -94,6 +94,12 @@ class AmpConfig:
     collector: str = "local"
     ray_address: Optional[str] = None
     ray_collector_cpus: int = 1
+    # in-process collection only: collect the next batch in a background thread, with a copy of the
+    # policy as it was before this update, while this batch's update runs (PPO one update behind,
+    # as in asynchronous PPO; the stored log-probs are the collecting policy's, so the ratio is
+    # right). The updates then run torch on one thread beside the physics; not bit-reproducible
+    # (the two threads draw from torch's one generator in either order)
+    collect_ahead: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.net, dict):
@@ -130,6 +136,12 @@ class AmpConfig:
         if self.collector == "ray" and self.num_envs % self.collector_workers:
             raise ValueError(f"num_envs={self.num_envs} must be divisible by collector_workers="
                              f"{self.collector_workers} (the Ray actors)")
+        for name in ("normalize_advantage", "normalize_value", "bf16", "collect_ahead"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        if self.collect_ahead and (self.collector_workers > 1 or self.collector != "local"):
+            raise ValueError("collect_ahead needs in-process collection (collector 'local', collector_workers 0 or "
+                             f"1), got collector={self.collector!r}, collector_workers={self.collector_workers}")
         if not isinstance(self.ray_collector_cpus, int) or self.ray_collector_cpus < 1:
             raise ValueError(f"ray_collector_cpus must be a positive int, got {self.ray_collector_cpus!r}")
         if not isinstance(self.critic_warmup_iters, int) or self.critic_warmup_iters < 0:
@@ -268,10 +280,13 @@ def parse_assignments(items: Sequence[str]) -> dict[str, Any]:
         if "=" not in item:
             raise ValueError(f"expected KEY=VALUE, got {item!r}")
         key, raw = item.split("=", 1)
-        try:
-            value = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            value = raw  # a bare string
+        if raw.lower() in ("true", "false"):  # as users type booleans on a command line
+            value = raw.lower() == "true"
+        else:
+            try:
+                value = ast.literal_eval(raw)
+            except (ValueError, SyntaxError):
+                value = raw  # a bare string
         parts = key.split(".")
         d = out
         for p in parts[:-1]:

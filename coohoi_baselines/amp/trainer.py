@@ -8,9 +8,11 @@ checkpoint (``state_dict``), written atomically every ``checkpoint_every`` itera
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from functools import partial
 from pathlib import Path
 from typing import Any, Callable, Optional
@@ -107,6 +109,12 @@ class AmpTrainer:
 
     KIND = "amp"  # checkpoint kind; subclasses (MAPPO) name their own
     curriculum: Optional[StartCurriculum] = None  # the start-mix curriculum, when the config enables it
+    # collect_ahead: the batch being collected in the background, its thread, the actor copy that
+    # collects it, and whether a start-mix change waits for that collection to end
+    _ahead: Optional[Future] = None
+    _ahead_pool: Optional[ThreadPoolExecutor] = None
+    _collect_actor: Any = None
+    _curriculum_deferred: bool = False
 
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
@@ -150,7 +158,9 @@ class AmpTrainer:
         """Config, device, torch threads, seeds and this process's env (shared with MAPPO)."""
         self.cfg = cfg
         self.device = resolve_device(cfg.device)
-        if cfg.torch_threads > 0:
+        if cfg.collect_ahead:  # the update shares the cores with the physics of the next batch
+            torch.set_num_threads(1)
+        elif cfg.torch_threads > 0:
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
@@ -197,6 +207,9 @@ class AmpTrainer:
             self.collector = MultiProcessCollector(fns, self.actor, cfg.num_envs, cfg.horizon, cfg.amp_obs_steps,
                                                    self.device, seed=cfg.seed + 1,
                                                    num_threads=cfg.torch_threads or torch.get_num_threads())
+        elif cfg.collect_ahead:  # a copy collects, so the update may change the weights meanwhile
+            self._collect_actor = copy.deepcopy(self.actor)
+            self.collector = RolloutCollector(self.env, self._collect_actor, cfg.amp_obs_steps, self.device)
         else:
             self.collector = RolloutCollector(self.env, self.actor, cfg.amp_obs_steps, self.device)
 
@@ -213,6 +226,10 @@ class AmpTrainer:
 
     def close(self) -> None:
         """Stop collector workers (if any) and close the logs."""
+        self._finish_ahead()
+        if self._ahead_pool is not None:
+            self._ahead_pool.shutdown()
+            self._ahead_pool = None
         self.collector.close()
         if self.logger is not None:
             self.logger.close()
@@ -229,17 +246,25 @@ class AmpTrainer:
 
         Returns the (B, T) transitions, their policy AMP stacks and the collection time. Torch
         runs on one thread while collecting: its threads fight the physics' (docs/benchmarks.md).
+        With ``collect_ahead`` the batch is the one collected during the previous update, and the
+        next one starts here, with a copy of the current weights, before this batch's update.
         """
         cfg = self.cfg
-        t0 = time.perf_counter()
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
-            with self._autocast():
-                td = self.collector.collect(cfg.horizon)
-        finally:
-            torch.set_num_threads(threads)
-        t_collect = time.perf_counter() - t0
+        if self._ahead is not None:
+            td, t_collect, self._env_seconds = self._ahead.result()
+            self._ahead = None
+        else:
+            if self._collect_actor is not None:
+                self._collect_actor.load_state_dict(self.actor.state_dict())
+            td, t_collect, self._env_seconds = self._collect()
+        if self._curriculum_deferred:
+            self._curriculum_deferred = False
+            self._apply_curriculum()
+        if cfg.collect_ahead and self._may_collect_ahead():
+            self._collect_actor.load_state_dict(self.actor.state_dict())
+            if self._ahead_pool is None:
+                self._ahead_pool = ThreadPoolExecutor(1, thread_name_prefix="collect-ahead")
+            self._ahead = self._ahead_pool.submit(self._collect)
         self._check_batch(td)
 
         # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
@@ -261,6 +286,30 @@ class AmpTrainer:
         if cfg.normalize_value:
             self.value.value_norm.update(td.get((GROUP, "value_target")))
         return td, amp, t_collect
+
+    def _collect(self) -> tuple[TensorDictBase, float, float]:
+        """One batch from the collector: (transitions, wall seconds, seconds in the env's step)."""
+        t0 = time.perf_counter()
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # collect_ahead: already 1, and the update thread is not disturbed
+        try:
+            with self._autocast():
+                td = self.collector.collect(self.cfg.horizon)
+        finally:
+            torch.set_num_threads(threads)
+        return td, time.perf_counter() - t0, self.collector.env_seconds
+
+    def _may_collect_ahead(self) -> bool:
+        """Whether the iteration now starting may collect the next batch meanwhile: not when it ends
+        in a checkpoint (the world state saved must be the one this run continues from) or the run."""
+        cfg, nxt = self.cfg, self.iteration_count + 1
+        saves = self.checkpoint_path is not None and nxt % cfg.checkpoint_every == 0
+        return not saves and self.frames + cfg.frames_per_iteration < cfg.total_frames
+
+    def _finish_ahead(self) -> None:
+        """Wait for a batch collected ahead (it is kept for the next iteration)."""
+        if self._ahead is not None:
+            self._ahead.result()
 
     # ------------------------------------------------------------------ one update
     @property
@@ -310,7 +359,11 @@ class AmpTrainer:
         return out
 
     def _apply_curriculum(self) -> None:
-        """The curriculum's start mix and holding-start target distance on the env's next resets."""
+        """The curriculum's start mix and holding-start target distance on the env's next resets
+        (after the batch being collected ahead, if any: the env is not touched mid-collection)."""
+        if self._ahead is not None:
+            self._curriculum_deferred = True
+            return
         self.env.set_start_mix(self.curriculum.mix())
         self.env.set_holding_target_scale(self.curriculum.target_scale)
         self.env.set_approach_scale(self.curriculum.approach_scale)
@@ -441,7 +494,7 @@ class AmpTrainer:
         m["time/iteration_s"] = dt
         # the env's own cost on the states this policy visits (physics depends on them: a policy
         # that holds the box costs ~1.5x the contacts of random actions), and its share of the wall
-        env_s = self.collector.env_seconds
+        env_s = self._env_seconds
         m["time/env_fps"] = self.cfg.frames_per_iteration / max(env_s, 1e-9)
         m["time/env_fraction"] = env_s / dt
         return m
@@ -470,6 +523,9 @@ class AmpTrainer:
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
+        # the world state is read between collections; a batch collected ahead is not in the
+        # checkpoint (a resumed run collects a fresh one from the saved state)
+        self._finish_ahead()
         return save_checkpoint(path or self.checkpoint_path, self.state_dict())
 
     def state_dict(self) -> dict[str, Any]:
