@@ -115,6 +115,7 @@ class AmpTrainer:
     _ahead_pool: Optional[ThreadPoolExecutor] = None
     _collect_actor: Any = None
     _curriculum_deferred: bool = False
+    _env_seconds: float = 0.0  # the last batch's time in the env's step (its collector's, ahead or not)
 
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
