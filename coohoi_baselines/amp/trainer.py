@@ -303,9 +303,13 @@ class AmpTrainer:
     def _may_collect_ahead(self) -> bool:
         """Whether the iteration now starting may collect the next batch meanwhile: not when it ends
         in a checkpoint (the world state saved must be the one this run continues from) or the run."""
-        cfg, nxt = self.cfg, self.iteration_count + 1
-        saves = self.checkpoint_path is not None and nxt % cfg.checkpoint_every == 0
-        return not saves and self.frames + cfg.frames_per_iteration < cfg.total_frames
+        cfg = self.cfg
+        return (not self._checkpoints_after(self.iteration_count + 1)
+                and self.frames + cfg.frames_per_iteration < cfg.total_frames)
+
+    def _checkpoints_after(self, iteration: int) -> bool:
+        """Whether ``train`` writes a checkpoint after iteration number ``iteration``."""
+        return self.checkpoint_path is not None and iteration % self.cfg.checkpoint_every == 0
 
     def _finish_ahead(self) -> None:
         """Wait for a batch collected ahead (it is kept for the next iteration)."""
@@ -513,13 +517,13 @@ class AmpTrainer:
                 if self.logger is not None:
                     self.logger.log(self.iteration_count, self.frames, m)
                 bar.update(min(cfg.frames_per_iteration, cfg.total_frames - bar.n), m)
-                if self.checkpoint_path is not None and self.iteration_count % cfg.checkpoint_every == 0:
+                if self._checkpoints_after(self.iteration_count):
                     self.save()
         finally:
             bar.close()
             if self.logger is not None:
                 self.logger.flush()
-        if save_final and self.checkpoint_path is not None and self.iteration_count % cfg.checkpoint_every != 0:
+        if save_final and self.checkpoint_path is not None and not self._checkpoints_after(self.iteration_count):
             self.save()
 
     # ------------------------------------------------------------------ checkpoints
