@@ -1,0 +1,89 @@
+"""What SPEC §5's reward pays a holding start for each way of ending it, by target distance.
+
+A holding start has the box in the hands, lifted; its target lies straight ahead at distance D
+from the box. Each row is a still end state scored per step with the env's own reward terms
+(``coohoi_envs.terms.rewards``): keep holding the box where it is, drop it where it is, carry it
+a fixed 0.75 m and drop it (session 11's traced policy), carry it to the target and keep holding
+it, or place it there. The agent stands at its stand point behind the box in every state (r_walk
+is then 1), hands on the grip points while it holds (and after a put-down, unless it let go:
+each hand 0.3 m off its grip point).
+
+    PYTHONPATH=$PWD python benchmarks/carry_incentive.py [--distances 0.3 0.5 1 2 3]
+
+It shows what the carry curriculum's first distance (0.2 of 1–3 m, targets 0.2–0.6 m away) asks
+for: while the box is within 0.5 m of the target ("near"), r_lift and c_far pay in full whether
+it is held or not, and a put-down pays c_put, so putting it down anywhere near pays more than
+holding it, and a carry to the target gains little over a fixed step.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from coohoi_envs.config import CarryConfig
+from coohoi_envs.objects import make_object
+from coohoi_envs.terms import rewards
+
+LIFT_BOTTOM = 0.3  # m: the lifted box's lowest corner above the floor
+LET_GO = 0.3  # m: each hand's distance from its grip point once it has let go
+FIXED_CARRY = 0.75  # m: session 11's traced carry length before the drop
+
+
+def end_state_reward(distance: float, box_x: float, lifted: bool, hands_on: bool,
+                     cfg: CarryConfig = CarryConfig()) -> dict:
+    """Per-step r_G and its terms for a still end state: box centre at ``box_x`` on the line to
+    the target at ``distance`` (both from the box's start), ``lifted`` or resting, the hands on its
+    grip points (``hands_on``) or let go."""
+    rest = make_object("box").rest_height  # scale 1: the easy config's 0.9-1.1 changes it by 10 %
+    bottom = LIFT_BOTTOM if lifted else 0.0
+    obj = np.array([box_x, 0.0, rest + bottom])
+    target = np.array([distance, 0.0, rest])
+    quat = np.array([1.0, 0.0, 0.0, 0.0])
+    e_xy = float(np.linalg.norm((target - obj)[:2]))
+    near, placed = e_xy <= cfg.near_radius, e_xy <= 0.2 and not lifted
+    grips = np.array([[box_x, 0.25, obj[2]], [box_x, -0.25, obj[2]]])
+    hands = grips if hands_on else grips + np.array([[-LET_GO, 0.0, 0.0], [-LET_GO, 0.0, 0.0]])
+    stand = np.array([box_x - 0.6, 0.0, 0.0])
+    r_walk = rewards.walk_reward(stand, np.zeros(3), np.array([1.0, 0.0, 0.0]), stand, obj, np.array(lifted))
+    r_held = rewards.held_reward(hands, grips, np.array(placed), cfg.held_sharpness)
+    r_lift = rewards.lift_reward(np.array(bottom), np.array(near), cfg.lift_height)
+    r_carry = rewards.carry_reward(obj, target, quat, quat, np.array(lifted), cfg.near_radius)
+    r_g = rewards.task_reward(r_walk, r_held, r_lift, r_carry)
+    return {"r_G": float(r_g), "walk": float(r_walk), "held": float(r_held), "lift": float(r_lift),
+            "carry": float(r_carry), "near": bool(near)}
+
+
+STATES = (
+    ("hold in place", lambda d: (0.0, True, True)),
+    ("put down in place, hands on", lambda d: (0.0, False, True)),
+    ("drop in place, let go", lambda d: (0.0, False, False)),
+    (f"carry {FIXED_CARRY} m, put down", lambda d: (FIXED_CARRY, False, True)),
+    ("carry to target, hold", lambda d: (d, True, True)),
+    ("placed at target", lambda d: (d, False, False)),
+)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--distances", type=float, nargs="+", default=[0.3, 0.5, 1.0, 2.0, 3.0],
+                    help="target distances from the box's start, m")
+    args = ap.parse_args()
+    bad = [d for d in args.distances if not np.isfinite(d) or d <= 0]
+    if bad:
+        ap.error(f"--distances must be positive metres, got {bad}")
+    print("per-step r_G of each still end state (terms walk / held / lift / carry; * = box near the target)")
+    print("| target distance m | " + " | ".join(name for name, _ in STATES) + " |")
+    print("|---|" + "---|" * len(STATES))
+    for d in args.distances:
+        cells = []
+        for _, state in STATES:
+            r = end_state_reward(d, *state(d))
+            cells.append(f"{r['r_G']:.3f}{'*' if r['near'] else ''} ({r['walk']:.2f}/{r['held']:.2f}/"
+                         f"{r['lift']:.2f}/{r['carry']:.2f})")
+        print(f"| {d:g} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
