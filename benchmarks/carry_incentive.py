@@ -24,7 +24,7 @@ import numpy as np
 
 from coohoi_envs.config import CarryConfig
 from coohoi_envs.objects import make_object
-from coohoi_envs.terms import rewards
+from coohoi_envs.terms import rewards, terminations
 
 LIFT_BOTTOM = 0.3  # m: the lifted box's lowest corner above the floor
 LET_GO = 0.3  # m: each hand's distance from its grip point once it has let go
@@ -37,20 +37,24 @@ def end_state_reward(distance: float, box_x: float, lifted: bool, hands_on: bool
     the target at ``distance`` (both from the box's start), ``lifted`` or resting, the hands on its
     grip points (``hands_on``) or let go."""
     rest = make_object("box").rest_height  # scale 1: the easy config's 0.9-1.1 changes it by 10 %
-    bottom = LIFT_BOTTOM if lifted else 0.0
+    bottom = np.array(LIFT_BOTTOM if lifted else 0.0)
     obj = np.array([box_x, 0.0, rest + bottom])
     target = np.array([distance, 0.0, rest])
     quat = np.array([1.0, 0.0, 0.0, 0.0])
-    e_xy = float(np.linalg.norm((target - obj)[:2]))
-    near, placed = e_xy <= cfg.near_radius, e_xy <= 0.2 and not lifted
+    # the env's own predicates (SPEC §5), as reward_episodes composes them
+    is_lifted = terminations.lifted(bottom, cfg.lift_threshold)
+    near = terminations.near(obj, target, cfg.near_radius)
+    placed = terminations.placed(obj, target, is_lifted, cfg.place_radius)
+    # only the hands' offset from these points enters a term (r_held), so their place on the box is nominal
     grips = np.array([[box_x, 0.25, obj[2]], [box_x, -0.25, obj[2]]])
     hands = grips if hands_on else grips + np.array([[-LET_GO, 0.0, 0.0], [-LET_GO, 0.0, 0.0]])
     stand = np.array([box_x - 0.6, 0.0, 0.0])
-    r_walk = rewards.walk_reward(stand, np.zeros(3), np.array([1.0, 0.0, 0.0]), stand, obj, np.array(lifted))
-    r_held = rewards.held_reward(hands, grips, np.array(placed), cfg.held_sharpness)
-    r_lift = rewards.lift_reward(np.array(bottom), np.array(near), cfg.lift_height)
-    r_carry = rewards.carry_reward(obj, target, quat, quat, np.array(lifted), cfg.near_radius)
-    r_g = rewards.task_reward(r_walk, r_held, r_lift, r_carry)
+    r_walk = rewards.walk_reward(stand, np.zeros(3), np.array([1.0, 0.0, 0.0]), stand, obj, is_lifted,
+                                 cfg.target_speed)
+    r_held = rewards.held_reward(hands, grips, placed, cfg.held_sharpness)
+    r_lift = rewards.lift_reward(bottom, near, cfg.lift_height)
+    r_carry = rewards.carry_reward(obj, target, quat, quat, is_lifted, cfg.near_radius)
+    r_g = rewards.task_reward(r_walk, r_held, r_lift, r_carry, weights=cfg.task_weights)
     return {"r_G": float(r_g), "walk": float(r_walk), "held": float(r_held), "lift": float(r_lift),
             "carry": float(r_carry), "near": bool(near)}
 
