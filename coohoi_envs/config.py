@@ -86,9 +86,13 @@ class CarryConfig:
     approach_scale: float = 1.0
     motion_set: Any = None  # reference starts: motion-set file, a MotionLibrary, or None (the bundled mix)
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
-    # SPEC §5 reward: r_G = (w·(r_walk, r_held, r_lift, r_carry) + face_weight r_face) / sum of weights
+    # SPEC §5 reward: r_G = (w·(r_walk, r_held, r_lift, r_carry) + face_weight r_face
+    # + carry_speed_weight r_carry_speed) / sum of weights
     task_weights: tuple[float, float, float, float] = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry
     face_weight: float = 0.0  # r_face's weight (the released code's 0; reported in info either way)
+    # r_carry_speed's weight: the lifted object's speed towards the target (not in SPEC §5, whose
+    # carry terms barely pay carrying over holding in place; 0 = SPEC's r_G; reported either way)
+    carry_speed_weight: float = 0.0
     lift_threshold: float = 0.05  # "lifted": the object's lowest corner this high above the floor, m
     lift_height: float = 0.3  # r_lift is 1 from this bottom height up, m
     # r_held = exp(-held_sharpness · mean squared hand-grip distance). SPEC §5's 5 pays 0.95 with both
@@ -169,7 +173,8 @@ class CarryConfig:
         check_holding_target_scale(self.holding_target_scale)
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
-                     "kick_speed", "obs_noise_std", "face_weight", "near_radius", "fall_root_height"):
+                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "near_radius",
+                     "fall_root_height"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -177,8 +182,9 @@ class CarryConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if not sum(w) + self.face_weight > 0:
-            raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r}: some weight must be > 0")
+        if not sum(w) + self.face_weight + self.carry_speed_weight > 0:
+            raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r} and carry_speed_weight="
+                             f"{self.carry_speed_weight!r}: some weight must be > 0")
         if not isinstance(self.termination_grace_steps, int) or self.termination_grace_steps < 0:
             raise ValueError(f"termination_grace_steps must be an int >= 0, got {self.termination_grace_steps!r}")
         if self.render_mode not in RENDER_MODES:

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 REASONS = ("", "fall", "kick", "physics")  # termination_reason codes: index into this tuple
-TERM_NAMES = ("reward_walk", "reward_held", "reward_lift", "reward_carry", "reward_face")  # SPEC §9 info keys
+TERM_NAMES = ("reward_walk", "reward_held", "reward_lift", "reward_carry", "reward_face",
+              "reward_carry_speed")  # SPEC §9 info keys
 
 
 @dataclass

@@ -47,6 +47,8 @@ def _force_branches(core: CarryCore) -> None:
     core.target_pos[1] = obj[1] + [0.3, 0.0, 0.3]  # near (xy within 0.5 m), not placed, far in 3-D
     core._qpos[2, o + 2] = rest[2] + 0.3  # lifted (bottom 0.3 m up): r_walk is 1
     core._qpos[2, o + 3 : o + 7] = [1.0, 0.0, 0.0, 0.0]
+    core._qvel[2, ov : ov + 6] = [0.6, 0.0, 0.0, 0.0, 0.0, 0.0]  # ... carried at 0.6 m/s straight at its target
+    core.target_pos[2, :2] = obj[2, :2] + [2.0, 0.0]
     core._qvel[3, ov : ov + 2] = [3.0, -1.0]  # kicked: the object rests low (below 0.3 m) and slides fast
     for a in range(core.A):  # ... and world 3's humanoids stand upright, away from it (no fall first)
         r, v = ix.root_qpos[a], ix.root_qvel[a]
@@ -86,6 +88,7 @@ CONFIGS = {
     # hands metres from their grip points: r_held is ~0 at SPEC's sharpness 5 and ~0.5 at 0.2, so a
     # path that ignored the field would differ from the other
     "held_sharpness": CarryConfig(held_sharpness=0.2),
+    "carry_speed_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3),
 }
 
 
@@ -98,6 +101,9 @@ def test_compiled_terms_equal_the_numpy_terms(name):
     got = core.compute()
     assert got.terminated[3] and got.reason[3] == 2 and got.truncated[4]  # the forced branches fired
     assert got.terms["reward_walk"][2].min() == 1.0 and got.terms["reward_held"][0].min() == 1.0
+    # r_carry_speed of the carried box: exp(-2 (1 - 0.6)^2); 1 where near (worlds 0, 1, 5)
+    np.testing.assert_allclose(got.terms["reward_carry_speed"][2], np.exp(-2 * 0.4**2), rtol=1e-9)
+    assert got.terms["reward_carry_speed"][[0, 1, 5]].min() == 1.0
     assert got.bottom[2] == pytest.approx(0.3, abs=1e-6) and abs(got.bottom[0]) < 1e-6
     assert got.terms["reward_lift"][2].min() == 1.0 and got.terms["reward_lift"][1].min() == 1.0  # lifted; near
     assert got.terms["reward_carry"][3].max() == 0.0  # resting far from the target: no carry reward

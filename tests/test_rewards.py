@@ -103,6 +103,23 @@ def test_face_reward_forward_backward_and_slow():
     assert rewards.face_reward(root[0], -vel[0], heading[0], target[0]) == 0.0
 
 
+def test_carry_speed_reward_pays_the_lifted_objects_speed_towards_the_target():
+    obj = np.zeros((5, 3))
+    target = np.tile([3.0, 0.0, 0.2], (5, 1))
+    vel = np.array([[0.6, 0.0, 0.0],  # straight at the target: exp(-2 (1 - 0.6)^2)
+                    [1.5, 0.0, 0.0],  # faster than v*: 1
+                    [0.0, 0.8, 0.0],  # across: s = 0 → 0
+                    [-0.6, 0.0, 0.0],  # away: 0, never negative
+                    [0.6, 0.0, 0.0]])
+    lifted = np.array([True, True, True, True, False])  # resting on the floor: 0 however it slides
+    r = rewards.carry_speed_reward(obj, vel, target, lifted, np.zeros(5, bool))
+    np.testing.assert_allclose(r, [math.exp(-2 * 0.4**2), 1.0, 0.0, 0.0, 0.0])
+    # near the target it is 1 whatever the object does (stopping there loses nothing)
+    assert (rewards.carry_speed_reward(obj, -vel, target, lifted, np.ones(5, bool)) == 1.0).all()
+    # a slower v*: 0.6 m/s is already its full pay
+    assert rewards.carry_speed_reward(obj[0], vel[0], target[0], True, False, target_speed=0.6) == 1.0
+
+
 def test_task_reward_weights_and_range():
     r = rewards.task_reward(np.array(1.0), np.array(0.5), np.array(0.2), np.array(0.6))
     assert r == pytest.approx((0.3 * 1 + 0.4 * 0.5 + 0.2 * 0.2 + 0.5 * 0.6) / 1.4)
@@ -114,6 +131,9 @@ def test_task_reward_weights_and_range():
     assert out.shape == (1000,) and out.min() >= 0 and out.max() <= 1
     assert rewards.task_reward(*np.ones(5), face_weight=0.3) == pytest.approx(1.0)
     assert rewards.task_reward(1.0, 0.0, 0.0, 0.0, weights=(1.0, 1.0, 0.0, 0.0)) == pytest.approx(0.5)
+    speed = rewards.task_reward(1.0, 0.5, 0.2, 0.6, 1.0, 0.6, r_carry_speed=0.5, carry_speed_weight=0.4)
+    assert speed == pytest.approx((0.3 + 0.2 + 0.04 + 0.3 + 0.6 + 0.2) / 2.4)
+    assert rewards.task_reward(*np.ones(4), 1.0, 0.3, r_carry_speed=1.0, carry_speed_weight=0.4) == pytest.approx(1.0)
 
 
 def test_rewards_batch_over_leading_dims():

@@ -143,9 +143,12 @@ def episode_terms(kind: str, draws: EasyDraws, cfg: CarryConfig = CarryConfig(),
         "reward_lift": rewards.lift_reward(bottom, near, cfg.lift_height),
         "reward_carry": rewards.carry_reward(obj_pos, target, obj_quat, target_quat, lifted, cfg.near_radius),
         "reward_face": rewards.face_reward(root, root_vel, heading, target, cfg.face_backward),
+        "reward_carry_speed": rewards.carry_speed_reward(obj_pos, np.gradient(obj_pos, dt, axis=1), target, lifted,
+                                                         near, cfg.target_speed),
     }
     terms["reward"] = rewards.task_reward(terms["reward_walk"], terms["reward_held"], terms["reward_lift"],
-                                          terms["reward_carry"], terms["reward_face"], cfg.face_weight, cfg.task_weights)
+                                          terms["reward_carry"], terms["reward_face"], cfg.face_weight, cfg.task_weights,
+                                          terms["reward_carry_speed"], cfg.carry_speed_weight)
     return terms
 
 

@@ -42,7 +42,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS = range(7)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K) = range(17)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED) = range(18)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -56,7 +56,8 @@ def pack_config(cfg) -> Settings:
                       cfg.face_backward, cfg.termination_grace_steps, cfg.max_episode_steps], dtype=np.int64)
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
-                       *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness],
+                       *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
+                       cfg.carry_speed_weight],
                       dtype=np.float64)
     return Settings(flags=flags, params=params)
 
@@ -153,7 +154,8 @@ def _carry_terms(worlds, with_rewards,
     n, A = obs.shape[0], obs.shape[1]
     use_stand, whole, observe_mass = flags[F_USE_STAND], flags[F_WHOLE_OBJECT], flags[F_OBSERVE_MASS]
     offset = params[P_STAND_OFFSET]
-    w_total = params[P_W_WALK] + params[P_W_HELD] + params[P_W_LIFT] + params[P_W_CARRY] + params[P_W_FACE]
+    w_total = (params[P_W_WALK] + params[P_W_HELD] + params[P_W_LIFT] + params[P_W_CARRY] + params[P_W_FACE]
+               + params[P_W_SPEED])
     verts, held, frame, stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
     t_verts, t_held, t_frame, t_stand, tm = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(9)
     s_verts, s_held, s_frame, s_stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
@@ -325,11 +327,19 @@ def _carry_terms(worlds, with_rewards,
             c_dir = max(0.0, ax * bx + ay * by)
             c_put = math.exp(-5.0 * dz * dz)
         r_carry = (0.1 * c_far + 0.2 * c_near + 0.1 * c_dir + 0.1 * c_put) / 0.5
+        # r_carry_speed: the object's xy speed towards the target (rewards.carry_speed_reward)
+        r_speed = 1.0 if near else 0.0
+        if lifted and not near:
+            ux, uy, _ = _unit_xy(-dx, -dy, 1e-9)
+            sp = ux * ov[0] + uy * ov[1]
+            r_speed = math.exp(-2.0 * max(0.0, params[P_TARGET_SPEED] - sp) ** 2) if sp > 0.0 else 0.0
         total = 0.0
         for a in range(A):
             terms[2, r, a] = r_lift
             terms[3, r, a] = r_carry
-            rg[a] = (rg[a] + params[P_W_LIFT] * r_lift + params[P_W_CARRY] * r_carry) / w_total
+            terms[5, r, a] = r_speed
+            rg[a] = (rg[a] + params[P_W_LIFT] * r_lift + params[P_W_CARRY] * r_carry
+                     + params[P_W_SPEED] * r_speed) / w_total
             total += rg[a]
         for a in range(A):
             out.reward[r, a] = total / A if flags[F_SHARED] else rg[a]

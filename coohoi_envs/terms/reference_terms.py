@@ -140,14 +140,16 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     r_lift = rewards.lift_reward(k.bottom, is_near, cfg.lift_height)
     r_carry = rewards.carry_reward(k.obj_pos, k.target_pos, k.obj_quat, k.target_quat, is_lifted, cfg.near_radius)
     r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None], cfg.face_backward)
+    r_speed = rewards.carry_speed_reward(k.obj_pos, k.obj_vel, k.target_pos, is_lifted, is_near, cfg.target_speed)
     r_g = rewards.task_reward(r_walk, r_held, r_lift[:, None], r_carry[:, None], r_face, cfg.face_weight,
-                              cfg.task_weights)
+                              cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight)
     if cfg.shared_reward:
         r_g = np.broadcast_to(r_g.mean(axis=1, keepdims=True), (B, A))
     both = (B, A)
     terms = {
         "reward_walk": r_walk, "reward_held": r_held, "reward_lift": np.broadcast_to(r_lift[:, None], both),
         "reward_carry": np.broadcast_to(r_carry[:, None], both), "reward_face": r_face,
+        "reward_carry_speed": np.broadcast_to(r_speed[:, None], both),
     }
     return r_g.astype(np.float32), terms
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-TASK_WEIGHTS = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry (r_face's weight is face_weight)
+TASK_WEIGHTS = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry (r_face's and r_carry_speed's weights: own fields)
 MIN_FACE_SPEED = 0.1  # m/s: below it the root is not "moving" for the face reward
 WALK_DONE_RADIUS = 0.2  # m: r_walk is 1 within this distance of the stand point
 PLACE_RADIUS = 0.2  # m: "placed" (xy) — SPEC §5 fixes it, config.place_radius may change it
@@ -112,6 +112,29 @@ def face_reward(
     return np.maximum(0.0, sigma * np.sum(f * v_hat, axis=-1))
 
 
+def carry_speed_reward(
+    object_pos: np.ndarray,
+    object_vel: np.ndarray,
+    target_pos: np.ndarray,
+    lifted: np.ndarray,
+    near: np.ndarray,
+    target_speed: float = 1.0,
+) -> np.ndarray:
+    """r_carry_speed: the object's xy speed towards its target, as r_walk scores the root's.
+
+    exp(-2 max(0, v* - s)^2) if lifted and s > 0, s = (unit xy object -> target) · object
+    velocity; 0 if not lifted; 1 when near (stopping at the target loses nothing). Not in SPEC §5,
+    whose carry terms are all position terms: there, holding a lifted box in place 1-3 m from the
+    target pays within 0.01-0.03 a step per metre of carrying it (benchmarks/carry_incentive.py).
+    Reported in ``info``; its weight in r_G is ``carry_speed_weight`` (0 by default).
+    """
+    u, _ = _unit_xy(target_pos - object_pos)
+    s = np.sum(u * object_vel[..., :2], axis=-1)
+    r = np.where(s > 0.0, np.exp(-2.0 * np.maximum(0.0, target_speed - s) ** 2), 0.0)
+    r = np.where(np.asarray(lifted, dtype=bool), r, 0.0)
+    return np.where(np.asarray(near, dtype=bool), 1.0, r)
+
+
 def task_reward(
     r_walk: np.ndarray,
     r_held: np.ndarray,
@@ -120,12 +143,17 @@ def task_reward(
     r_face: np.ndarray = 0.0,
     face_weight: float = 0.0,
     weights: tuple[float, float, float, float] = TASK_WEIGHTS,
+    r_carry_speed: np.ndarray = 0.0,
+    carry_speed_weight: float = 0.0,
 ) -> np.ndarray:
-    """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face) / (1.4 + w_face).
+    """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face + w_cs r_carry_speed)
+    / (1.4 + w_face + w_cs).
 
     ``weights`` are the walk, held, lift and carry weights (SPEC §5's by default); the sum of
-    all weights normalises r_G into [0, 1].
+    all weights normalises r_G into [0, 1]. With ``carry_speed_weight`` 0 (the default) this is
+    SPEC §5's r_G.
     """
     w_walk, w_held, w_lift, w_carry = weights
-    total = w_walk + w_held + w_lift + w_carry + face_weight
-    return (w_walk * r_walk + w_held * r_held + w_lift * r_lift + w_carry * r_carry + face_weight * r_face) / total
+    total = w_walk + w_held + w_lift + w_carry + face_weight + carry_speed_weight
+    return (w_walk * r_walk + w_held * r_held + w_lift * r_lift + w_carry * r_carry + face_weight * r_face
+            + carry_speed_weight * r_carry_speed) / total
