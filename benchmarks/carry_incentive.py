@@ -5,9 +5,9 @@ from the box. Each row is a still end state scored per step with the env's own r
 (``coohoi_envs.terms.rewards``): keep holding the box where it is, drop it where it is, carry it
 a fixed 0.75 m and drop it (session 11's traced policy), carry it to the target and keep holding
 it, or place it there; and one moving state, half way to the target carrying it at v* (the
-agent facing the target), against which "hold in place" is what stopping costs. The agent stands at its stand point behind the box in every state (r_walk
-is then 1), hands on the grip points while it holds (and after a put-down, unless it let go:
-each hand 0.3 m off its grip point).
+agent facing the target), against which "hold in place" is what stopping costs. The agent
+stands at its stand point behind the box in every state (r_walk is then 1), hands on the grip
+points while it holds (and after a put-down, unless it let go: each hand 0.3 m off its grip point).
 
     PYTHONPATH=$PWD python benchmarks/carry_incentive.py [--distances 0.3 0.5 1 2 3]
         [--face-weight W] [--carry-speed-weight W]   (SPEC §5's r_G: both 0)

@@ -116,6 +116,12 @@ def _unit_xy(x, y, min_norm):
     return 0.0, 0.0, n
 
 
+@njit(cache=True, inline="always")
+def _speed_score(s, target_speed):
+    """rewards.speed_score of one speed."""
+    return math.exp(-2.0 * max(0.0, target_speed - s) ** 2) if s > 0.0 else 0.0
+
+
 KERNEL_BUNDLES = (SimState, SimIndex, Episode, Settings, Outputs)
 
 
@@ -296,7 +302,7 @@ def _carry_terms(worlds, with_rewards,
             else:
                 ux, uy, _ = _unit_xy(held[0] - rp[0], held[1] - rp[1], 1e-9)
                 speed = ux * rv[0] + uy * rv[1]
-                r_speed = math.exp(-2.0 * max(0.0, params[P_TARGET_SPEED] - speed) ** 2) if speed > 0.0 else 0.0
+                r_speed = _speed_score(speed, params[P_TARGET_SPEED])
                 r_walk = (math.exp(-2.0 * d * d) + r_speed + max(0.0, ux * c + uy * s)) / 3.0
             r_held = 1.0 if placed else math.exp(-params[P_HELD_K] * 0.5 * e2_hands)
             gx, gy = tp[0] - rp[0], tp[1] - rp[1]
@@ -328,18 +334,17 @@ def _carry_terms(worlds, with_rewards,
             c_put = math.exp(-5.0 * dz * dz)
         r_carry = (0.1 * c_far + 0.2 * c_near + 0.1 * c_dir + 0.1 * c_put) / 0.5
         # r_carry_speed: the object's xy speed towards the target (rewards.carry_speed_reward)
-        r_speed = 1.0 if near else 0.0
+        r_cspeed = 1.0 if near else 0.0
         if lifted and not near:
             ux, uy, _ = _unit_xy(-dx, -dy, 1e-9)
-            sp = ux * ov[0] + uy * ov[1]
-            r_speed = math.exp(-2.0 * max(0.0, params[P_TARGET_SPEED] - sp) ** 2) if sp > 0.0 else 0.0
+            r_cspeed = _speed_score(ux * ov[0] + uy * ov[1], params[P_TARGET_SPEED])
         total = 0.0
         for a in range(A):
             terms[2, r, a] = r_lift
             terms[3, r, a] = r_carry
-            terms[5, r, a] = r_speed
+            terms[5, r, a] = r_cspeed
             rg[a] = (rg[a] + params[P_W_LIFT] * r_lift + params[P_W_CARRY] * r_carry
-                     + params[P_W_SPEED] * r_speed) / w_total
+                     + params[P_W_SPEED] * r_cspeed) / w_total
             total += rg[a]
         for a in range(A):
             out.reward[r, a] = total / A if flags[F_SHARED] else rg[a]

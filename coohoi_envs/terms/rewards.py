@@ -24,6 +24,12 @@ def _unit_xy(v: np.ndarray, min_norm: float = 1e-9) -> tuple[np.ndarray, np.ndar
     return np.where((n > min_norm)[..., None], xy / safe[..., None], 0.0), n
 
 
+def speed_score(s: np.ndarray, target_speed: float = 1.0) -> np.ndarray:
+    """A speed s along the wanted direction, scored exp(-2 max(0, v* - s)^2) if s > 0, else 0
+    (r_walk's speed term, and r_carry_speed's)."""
+    return np.where(s > 0.0, np.exp(-2.0 * np.maximum(0.0, target_speed - s) ** 2), 0.0)
+
+
 def walk_reward(
     root_pos: np.ndarray,
     root_vel: np.ndarray,
@@ -42,7 +48,7 @@ def walk_reward(
     u, _ = _unit_xy(held_point - root_pos)
     s = np.sum(u * root_vel[..., :2], axis=-1)
     close = np.exp(-2.0 * d**2)
-    speed = np.where(s > 0.0, np.exp(-2.0 * np.maximum(0.0, target_speed - s) ** 2), 0.0)
+    speed = speed_score(s, target_speed)
     facing = np.maximum(0.0, np.sum(u * f, axis=-1))
     r = (close + speed + facing) / 3.0
     return np.where((d <= WALK_DONE_RADIUS) | np.asarray(lifted, dtype=bool), 1.0, r)
@@ -130,8 +136,7 @@ def carry_speed_reward(
     """
     u, _ = _unit_xy(target_pos - object_pos)
     s = np.sum(u * object_vel[..., :2], axis=-1)
-    r = np.where(s > 0.0, np.exp(-2.0 * np.maximum(0.0, target_speed - s) ** 2), 0.0)
-    r = np.where(np.asarray(lifted, dtype=bool), r, 0.0)
+    r = np.where(np.asarray(lifted, dtype=bool), speed_score(s, target_speed), 0.0)
     return np.where(np.asarray(near, dtype=bool), 1.0, r)
 
 
