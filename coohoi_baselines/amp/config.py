@@ -230,7 +230,10 @@ def _cpu_curriculum() -> AmpConfig:
     docs/benchmarks.md, session 6). The style reward: ``--set task_reward_weight=0.5 style_reward_weight=0.5``."""
     from coohoi_envs.config import PRESETS as ENV_PRESETS
 
-    env = dict(ENV_PRESETS["easy_aligned"], max_episode_steps=300)
+    # r_face at 0.3 and r_carry_speed at 0.4 (SPEC §5 has 0.2 and none): carrying then pays 0.79
+    # a step against 0.44 for holding still (carry_incentive.py); SPEC's weights pay holding still
+    # nearly as much, and session 14's runs with them learnt to hold, not carry (docs/benchmarks.md)
+    env = dict(ENV_PRESETS["easy_aligned"], max_episode_steps=300, face_weight=0.3, carry_speed_weight=0.4)
     base = _cpu()
     # the first policy's legs stand (session 6: from default starts every policy fell within 1.1 s,
     # where holding the standing pose stays up), and a quarter of the first starts are default starts,
@@ -242,8 +245,10 @@ def _cpu_curriculum() -> AmpConfig:
     # is learnt backwards from the box in the air. 500 episodes per widening step: 1000
     # default-start episodes of 10 s at a quarter of the starts took ~10 min a step. Approach steps
     # of 0.1: session 9's walk fell apart when its 0.2 → 0.4 step came (falls 0.41 → 0.82–0.89)
+    # holding starts' targets at their full 1-3 m from the first iteration: at 0.2 of it a carry of
+    # one fixed length (~0.75 m, whatever the target) passed, and the carry curriculum rarely moved
     curriculum = CurriculumConfig(
-        enabled=True, approach_scale_start=0.2, approach_scale_step=0.1, widen_min_episodes=500,
+        enabled=True, target_scale_start=1.0, approach_scale_start=0.2, approach_scale_step=0.1, widen_min_episodes=500,
         mix_start={"holding": 0.25, "lift": 0.2, "grip": 0.15, "stand_point": 0.1, "default": 0.3},
         mix_carried={"holding": 0.15, "lift": 0.2, "grip": 0.15, "stand_point": 0.15, "default": 0.35},
         mix_lifted={"holding": 0.1, "lift": 0.1, "grip": 0.1, "stand_point": 0.15, "default": 0.55})
