@@ -55,3 +55,15 @@ def test_synthetic_episodes_reach_their_stages():
     assert np.allclose(lift["reward_lift"][:, -1], 1.0)
     placed = episode_terms("placed", draws)
     assert np.allclose(placed["reward"][:, -1], 1.0)  # the whole task done: r_G = 1
+
+
+def test_the_cpu_curriculum_presets_weights_keep_the_ranking():
+    """The preset's r_face 0.3 and r_carry_speed 0.4 (SPEC §5: 0.2 and none) still pay each stage
+    more than the one before (coohoi_baselines is optional: skipped without it)."""
+    amp_config = pytest.importorskip("coohoi_baselines.amp.config")
+    env = amp_config.preset("cpu-curriculum").env_kwargs
+    cfg = dataclasses.replace(CarryConfig(), face_weight=env["face_weight"], carry_speed_weight=env["carry_speed_weight"])
+    assert cfg.carry_speed_weight > 0
+    rows = {row["episode"]: row for row in ranking_table(num_draws=200, seed=0, cfg=cfg)}
+    means = [rows[k]["mean_r_G"] for k in EPISODE_TYPES]
+    assert all(a < b for a, b in zip(means, means[1:])), dict(zip(EPISODE_TYPES, means))
