@@ -10,7 +10,7 @@ stands at its stand point behind the box in every state (r_walk is then 1), hand
 points while it holds (and after a put-down, unless it let go: each hand 0.3 m off its grip point).
 
     PYTHONPATH=$PWD python benchmarks/carry_incentive.py [--distances 0.3 0.5 1 2 3]
-        [--face-weight W] [--carry-speed-weight W]   (SPEC §5's r_G: both 0)
+        [--face-weight W] [--carry-speed-weight W] [--face-done-near]   (SPEC §5's r_G: 0, 0, off)
 
 It shows what the carry curriculum's first distance (0.2 of 1–3 m, targets 0.2–0.6 m away) asks
 for: while the box is within 0.5 m of the target ("near"), r_lift and c_far pay in full whether
@@ -56,7 +56,7 @@ def end_state_reward(distance: float, box_x: float, lifted: bool, hands_on: bool
     r_held = rewards.held_reward(hands, grips, placed, cfg.held_sharpness)
     r_lift = rewards.lift_reward(bottom, near, cfg.lift_height)
     r_carry = rewards.carry_reward(obj, target, quat, quat, is_lifted, cfg.near_radius)
-    r_face = rewards.face_reward(stand, vel, heading, target, cfg.face_backward)
+    r_face = rewards.face_reward(stand, vel, heading, target, cfg.face_backward, near if cfg.face_done_near else None)
     r_speed = rewards.carry_speed_reward(obj, vel, target, is_lifted, near, cfg.target_speed)
     r_g = rewards.task_reward(r_walk, r_held, r_lift, r_carry, r_face, cfg.face_weight, cfg.task_weights,
                               r_speed, cfg.carry_speed_weight)
@@ -71,6 +71,7 @@ STATES = (  # name → (box_x, lifted, hands_on, moving at v*) for target distan
     ("drop in place, let go", lambda d: (0.0, False, False)),
     (f"carry {FIXED_CARRY} m, put down", lambda d: (FIXED_CARRY, False, True)),
     ("carry to target, hold", lambda d: (d, True, True)),
+    ("walk about at the target, holding", lambda d: (d, True, True, True)),
     ("placed at target", lambda d: (d, False, False)),
 )
 
@@ -82,16 +83,18 @@ def main() -> None:
     ap.add_argument("--face-weight", type=float, default=0.0, help="r_face's weight (config face_weight)")
     ap.add_argument("--carry-speed-weight", type=float, default=0.0,
                     help="r_carry_speed's weight (config carry_speed_weight)")
+    ap.add_argument("--face-done-near", action="store_true", help="r_face 1 near the target (config face_done_near)")
     args = ap.parse_args()
     bad = [d for d in args.distances if not np.isfinite(d) or d <= 0]
     if bad:
         ap.error(f"--distances must be positive metres, got {bad}")
     try:
-        cfg = CarryConfig(face_weight=args.face_weight, carry_speed_weight=args.carry_speed_weight)
+        cfg = CarryConfig(face_weight=args.face_weight, carry_speed_weight=args.carry_speed_weight,
+                          face_done_near=args.face_done_near)
     except ValueError as e:
         ap.error(str(e))
     print(f"per-step r_G of each end state, face_weight {cfg.face_weight:g}, carry_speed_weight "
-          f"{cfg.carry_speed_weight:g} (terms walk / held / lift / carry / face / carry speed; * = box near the target)")
+          f"{cfg.carry_speed_weight:g}, face_done_near {cfg.face_done_near} (terms walk / held / lift / carry / face / carry speed; * = box near the target)")
     print("| target distance m | " + " | ".join(name for name, _ in STATES) + " |")
     print("|---|" + "---|" * len(STATES))
     for d in args.distances:

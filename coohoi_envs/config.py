@@ -93,6 +93,9 @@ class CarryConfig:
     # r_carry_speed's weight: the lifted object's speed towards the target (not in SPEC §5, whose
     # carry terms barely pay carrying over holding in place; 0 = SPEC's r_G; reported either way)
     carry_speed_weight: float = 0.0
+    # r_face is 1 while the object is near its target (as r_carry_speed is). False: SPEC §5's r_face,
+    # which, weighted, pays walking about with the box near the target over putting it down there
+    face_done_near: bool = False
     lift_threshold: float = 0.05  # "lifted": the object's lowest corner this high above the floor, m
     lift_height: float = 0.3  # r_lift is 1 from this bottom height up, m
     # r_held = exp(-held_sharpness · mean squared hand-grip distance). SPEC §5's 5 pays 0.95 with both
@@ -178,6 +181,10 @@ class CarryConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        for name in ("observe_mass", "use_stand_point", "whole_object_obs", "face_backward", "face_done_near",
+                     "shared_reward"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("lift_height", "held_sharpness"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

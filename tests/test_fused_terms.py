@@ -89,6 +89,7 @@ CONFIGS = {
     # path that ignored the field would differ from the other
     "held_sharpness": CarryConfig(held_sharpness=0.2),
     "carry_speed_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3),
+    "face_done_near": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True),
 }
 
 
@@ -104,6 +105,9 @@ def test_compiled_terms_equal_the_numpy_terms(name):
     # r_carry_speed of the carried box: exp(-2 (1 - 0.6)^2); 1 where near (worlds 0, 1, 5)
     np.testing.assert_allclose(got.terms["reward_carry_speed"][2], np.exp(-2 * 0.4**2), rtol=1e-9)
     assert got.terms["reward_carry_speed"][[0, 1, 5]].min() == 1.0
+    # r_face where near (worlds 0, 1, 5): 1 with face_done_near; without it some agent there scores < 1
+    face_near = got.terms["reward_face"][[0, 1, 5]]
+    assert face_near.min() == 1.0 if core.cfg.face_done_near else face_near.max() < 1.0
     assert got.bottom[2] == pytest.approx(0.3, abs=1e-6) and abs(got.bottom[0]) < 1e-6
     assert got.terms["reward_lift"][2].min() == 1.0 and got.terms["reward_lift"][1].min() == 1.0  # lifted; near
     assert got.terms["reward_carry"][3].max() == 0.0  # resting far from the target: no carry reward

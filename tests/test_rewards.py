@@ -101,6 +101,11 @@ def test_face_reward_forward_backward_and_slow():
     np.testing.assert_allclose(rewards.face_reward(root, vel, heading, target), [1.0, 1.0, 0.0, 0.8])
     # walking away from the target while facing it is clipped at 0, not negative
     assert rewards.face_reward(root[0], -vel[0], heading[0], target[0]) == 0.0
+    # face_done_near: 1 where the object is near its target (standing still there: 0 → 1), else as above
+    near = np.array([False, False, True, True])
+    np.testing.assert_allclose(rewards.face_reward(root, vel, heading, target, near=near), [1.0, 1.0, 1.0, 1.0])
+    np.testing.assert_allclose(rewards.face_reward(root, vel, heading, target, near=np.zeros(4, bool)),
+                               [1.0, 1.0, 0.0, 0.8])
 
 
 def test_carry_speed_reward_pays_the_lifted_objects_speed_towards_the_target():

@@ -40,7 +40,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
                                 "bottom stand_distance root_speed grip_distance")
 """What the kernel fills, rows = the selected worlds (see ``carry_terms``)."""
 
-F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS = range(7)
+F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS, F_FACE_NEAR = range(8)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
  P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED) = range(18)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
@@ -53,7 +53,8 @@ ONE = np.ascontiguousarray(_ONE, dtype=np.int64)
 def pack_config(cfg) -> Settings:
     """The config values the kernel reads, as ``Settings`` (int64 flags, float64 parameters)."""
     flags = np.array([cfg.use_stand_point, cfg.whole_object_obs, cfg.observe_mass, cfg.shared_reward,
-                      cfg.face_backward, cfg.termination_grace_steps, cfg.max_episode_steps], dtype=np.int64)
+                      cfg.face_backward, cfg.termination_grace_steps, cfg.max_episode_steps, cfg.face_done_near],
+                     dtype=np.int64)
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
                        *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
@@ -310,7 +311,7 @@ def _carry_terms(worlds, with_rewards,
             if flags[F_BACKWARD] and c * gx + s * gy < 0.0:
                 sigma = -1.0
             vx, vy, _ = _unit_xy(rv[0], rv[1], MIN_FACE_SPEED)
-            r_face = max(0.0, sigma * (c * vx + s * vy))
+            r_face = 1.0 if near and flags[F_FACE_NEAR] else max(0.0, sigma * (c * vx + s * vy))
             terms[0, r, a] = r_walk
             terms[1, r, a] = r_held
             terms[4, r, a] = r_face

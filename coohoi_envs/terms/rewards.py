@@ -8,6 +8,8 @@ floor earns no carry reward, and each stage of the task pays more than the one b
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 TASK_WEIGHTS = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry (r_face's and r_carry_speed's weights: own fields)
@@ -104,18 +106,22 @@ def carry_reward(
 
 
 def face_reward(
-    root_pos: np.ndarray, root_vel: np.ndarray, heading: np.ndarray, target_pos: np.ndarray, backward: bool = True
+    root_pos: np.ndarray, root_vel: np.ndarray, heading: np.ndarray, target_pos: np.ndarray, backward: bool = True,
+    near: Optional[np.ndarray] = None,
 ) -> np.ndarray:
     """r_face: move along the facing direction, forwards or (``backward``) backwards towards the target.
 
     Reported in ``info``; its weight in r_G is ``face_weight`` (0 by default). ``backward=False``
-    is the paper's "no reverse walk" ablation: only forward walking counts.
+    is the paper's "no reverse walk" ablation: only forward walking counts. ``near`` (the object
+    near its target; config ``face_done_near``) makes it 1 there, so that standing still to put
+    the box down loses nothing against walking about with it (None: SPEC §5's r_face).
     """
     f = heading[..., :2]
     g = (target_pos - root_pos)[..., :2]
     sigma = np.where(np.sum(f * g, axis=-1) >= 0.0, 1.0, -1.0) if backward else 1.0
     v_hat, _ = _unit_xy(root_vel, MIN_FACE_SPEED)
-    return np.maximum(0.0, sigma * np.sum(f * v_hat, axis=-1))
+    r = np.maximum(0.0, sigma * np.sum(f * v_hat, axis=-1))
+    return r if near is None else np.where(np.asarray(near, dtype=bool), 1.0, r)
 
 
 def carry_speed_reward(
