@@ -1,0 +1,79 @@
+"""Does the pick-up clip's lift, played open loop as PD targets, lift the box from grip starts?
+
+A diagnostic for the lift from the floor (grip starts lifted 0 % in every trained policy): N
+worlds start from ``grip`` starts (the pick-up clip's grip frame, box on the floor) on the easy
+aligned layout, and their PD targets follow the clip's joint angles from the grip frame to the
+top of the lift (``lift_frames``) at ``--speed`` clip frames per control step, then hold the last
+frame. ``--speed 0`` holds the grip pose (the "hold the start pose" reference). Printed per speed:
+the box bottom's highest point (mean over worlds, before any fall), % of worlds whose bottom rose
+above 5 cm (SPEC §5's lifted) and above 10 cm, % that fell, and % still holding the box lifted at
+the end. If open-loop targets lift, the clip is a usable prior for a learnt lift (e.g. behaviour
+cloning of its targets); if they topple the humanoid, the lift needs closed-loop balance.
+
+    PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from coohoi_envs.config import PRESETS, CarryConfig  # noqa: E402
+from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
+from coohoi_envs.humanoid import action_map  # noqa: E402
+from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frames  # noqa: E402
+
+
+def playback(speed: float, worlds: int, steps: int, seed: int) -> dict:
+    """Play the clip's lift at ``speed`` frames a step from grip starts; figures over ``worlds``."""
+    core = CarryCore(CarryConfig(**dict(PRESETS["easy_aligned"], start_mix={"grip": 1.0},
+                                        termination_grace_steps=0)), num_worlds=worlds, seed=seed)
+    core.reset()
+    grip, top = lift_frames(core.motions)
+    clip_targets = core.motions.qpos[grip: top + 1, 7:]  # the library's qpos: free root, then the 28 hinges
+    amap = action_map()
+    start_pose = core._qpos[:, core.idx.dof_qpos[0]].copy()
+    fell = np.zeros(worlds, bool)
+    best = bottom_height(core)
+    for t in range(steps):
+        if speed == 0:
+            targets = start_pose
+        else:
+            targets = np.broadcast_to(clip_targets[min(int(t * speed), top - grip)], start_pose.shape)
+        res = core.step(amap.actions(targets)[:, None])
+        fell |= res.reason == REASONS.index("fall")
+        b = bottom_height(core)
+        best = np.where(fell, best, np.maximum(best, b))
+    end_lifted = (~fell) & (bottom_height(core) >= LIFTED_BOTTOM)
+    return {"max_bottom": float(best.mean()), "lifted": float(np.mean(best >= LIFTED_BOTTOM)),
+            "above_10cm": float(np.mean(best >= 0.10)), "fell": float(fell.mean()),
+            "held_at_end": float(end_lifted.mean()), "frames": top - grip}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--worlds", type=int, default=64)
+    ap.add_argument("--steps", type=int, default=150, help="control steps per world (5 s at 30 Hz)")
+    ap.add_argument("--speeds", type=float, nargs="+", default=[0.0, 0.5, 1.0],
+                    help="clip frames per control step (0 = hold the grip pose)")
+    ap.add_argument("--seed", type=int, default=3000)
+    args = ap.parse_args(argv)
+    if any(s < 0 for s in args.speeds):
+        ap.error(f"--speeds {args.speeds}: speeds are clip frames per step, >= 0")
+    print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % |")
+    print("|---|---|---|---|---|---|")
+    for s in args.speeds:
+        r = playback(s, args.worlds, args.steps, args.seed)
+        label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
+        print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
+              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
