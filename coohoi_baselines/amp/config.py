@@ -50,6 +50,12 @@ class AmpConfig:
     # released AMP/ASE code: coefficient of the loss on Gaussian action means outside [-1, 1]
     # (sum over action dims of the squared excess, batch mean); 0 switches it off
     bounds_loss_coeff: float = 10.0
+    # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
+    # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
+    # lift at lift_prior_speed clip frames a step; 0 switches it off (not in the released code)
+    lift_prior_coeff: float = 0.0
+    lift_prior_speed: float = 1.0
+    lift_prior_steps: int = 60
     normalize_advantage: bool = True
     normalize_value: bool = True
     # AMP (paper appendix; ASE defaults where the paper is silent)
@@ -151,6 +157,12 @@ class AmpConfig:
             raise ValueError(f"torch_threads must be an int >= 0, got {self.torch_threads!r}")
         if not isinstance(self.bounds_loss_coeff, (int, float)) or self.bounds_loss_coeff < 0:
             raise ValueError(f"bounds_loss_coeff must be a number >= 0, got {self.bounds_loss_coeff!r}")
+        if not isinstance(self.lift_prior_coeff, (int, float)) or self.lift_prior_coeff < 0:
+            raise ValueError(f"lift_prior_coeff must be a number >= 0, got {self.lift_prior_coeff!r}")
+        if not isinstance(self.lift_prior_speed, (int, float)) or not self.lift_prior_speed > 0:
+            raise ValueError(f"lift_prior_speed must be a number > 0 (clip frames a step), got {self.lift_prior_speed!r}")
+        if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
+            raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:
             raise ValueError(f"amp_replay_keep_prob must be in [0, 1], got {self.amp_replay_keep_prob!r}")
         if self.adam_impl not in ADAM_IMPLS:

@@ -45,9 +45,13 @@ from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
+from .lift_prior import LiftPrior, lift_prior_loss
 
 CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
 INFO = ("next", GROUP, "info")
+# the lift prior's per-step targets (amp/lift_prior.py), set on the batch when lift_prior_coeff > 0
+PRIOR_ACTION_KEY = (GROUP, "prior_action")
+PRIOR_MASK_KEY = (GROUP, "prior_mask")
 
 
 def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]:
@@ -189,6 +193,11 @@ class AmpTrainer:
         # observations and AMP stacks: gathering those for every minibatch cost ≈ 4 % of an update)
         self._ppo_keys = sorted({k for k in self.loss.in_keys if not (isinstance(k, tuple) and k[0] == "next")}
                                 | {keys["advantage"], keys["value_target"], keys["value"]}, key=str)
+        self.lift_prior = None
+        if getattr(cfg, "lift_prior_coeff", 0.0) > 0:
+            self.lift_prior = LiftPrior.from_env_kwargs(cfg.env_kwargs, cfg.lift_prior_speed, cfg.lift_prior_steps,
+                                                        self.device)
+            self._ppo_keys = sorted(set(self._ppo_keys) | {PRIOR_ACTION_KEY, PRIOR_MASK_KEY}, key=str)
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
         if cfg.collector == "ray":
@@ -267,6 +276,11 @@ class AmpTrainer:
                 self._ahead_pool = ThreadPoolExecutor(1, thread_name_prefix="collect-ahead")
             self._ahead = self._ahead_pool.submit(self._collect)
         self._check_batch(td)
+        if self.lift_prior is not None:  # the clip's action at each grip-start step (amp/lift_prior.py)
+            action, mask = self.lift_prior.targets(td.get((GROUP, "info", "start_type")),
+                                                   td.get((GROUP, "info", "episode_step")))
+            td.set(PRIOR_ACTION_KEY, action)
+            td.set(PRIOR_MASK_KEY, mask)
 
         # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
         amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
@@ -417,33 +431,40 @@ class AmpTrainer:
             check_finite("collected " + "/".join(key), td.get(key))
 
     def _ppo_step(self, mb: TensorDictBase, stats: dict[str, list[float]]) -> None:
-        out, bounds = self._ppo_loss(mb)
-        self._optimise(*self._ppo_total(out, bounds, self.actor_trains), out, stats)
+        out, extra = self._ppo_loss(mb)
+        self._optimise(*self._ppo_total(out, extra, self.actor_trains), out, stats)
 
     @staticmethod
-    def _ppo_total(out: TensorDictBase, bounds: Optional[torch.Tensor],
-                   train_actor: bool) -> tuple[torch.Tensor, Optional[torch.Tensor]]:
-        """(loss, bounds loss in it): the critic's alone during the warm-up (the actor's grads stay
-        None, so Adam leaves it untouched), else PPO's objective, critic, entropy and bounds terms."""
+    def _ppo_total(out: TensorDictBase, extra: dict[str, torch.Tensor],
+                   train_actor: bool) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """(loss, the actor's extra terms in it): the critic's alone during the warm-up (the actor's
+        grads stay None, so Adam leaves it untouched), else PPO's objective, critic and entropy
+        terms and the weighted extra terms (action bounds, lift prior)."""
         loss = out["loss_critic"]
         if not train_actor:
-            return loss, None
+            return loss, {}
         loss = loss + out["loss_objective"] + (out["loss_entropy"] if "loss_entropy" in out else 0.0)
-        return (loss, None) if bounds is None else (loss + bounds, bounds)
+        return loss + sum(extra.values(), torch.zeros((), device=loss.device)), extra
 
-    def _ppo_loss(self, mb: TensorDictBase) -> tuple[TensorDictBase, Optional[torch.Tensor]]:
-        """TorchRL's PPO loss terms on ``mb`` and the weighted action-bounds loss on the Gaussian
-        means the actor produced inside it (``None`` when off: coefficient 0 or a tanh-normal actor,
-        whose actions are bounded by construction)."""
+    def _ppo_loss(self, mb: TensorDictBase) -> tuple[TensorDictBase, dict[str, torch.Tensor]]:
+        """TorchRL's PPO loss terms on ``mb`` and the weighted extra terms on the Gaussian means the
+        actor produced inside it: ``loss_bounds`` (off for coefficient 0 or a tanh-normal actor,
+        whose actions are bounded by construction) and ``loss_lift_prior`` (off for coefficient 0)."""
         coeff = self.cfg.bounds_loss_coeff if self.cfg.net.distribution == "normal" else 0.0
         with self._autocast(), self.policy.recording_means() as means:
             out = self.loss(mb)
-        return out, (coeff * action_bounds_loss(means[-1]) if coeff > 0 else None)
+        extra = {}
+        if coeff > 0:
+            extra["loss_bounds"] = coeff * action_bounds_loss(means[-1])
+        if self.lift_prior is not None:
+            extra["loss_lift_prior"] = self.cfg.lift_prior_coeff * lift_prior_loss(
+                means[-1], mb.get(PRIOR_ACTION_KEY), mb.get(PRIOR_MASK_KEY))
+        return out, extra
 
-    def _optimise(self, loss: torch.Tensor, bounds: Optional[torch.Tensor], out: TensorDictBase,
+    def _optimise(self, loss: torch.Tensor, extra: dict[str, torch.Tensor], out: TensorDictBase,
                   stats: dict[str, list[float]]) -> None:
         """One checked Adam step of actor and critic on ``loss``; logs the PPO loss terms of ``out``
-        and the action-bounds loss ``bounds`` (already in ``loss``)."""
+        and the extra terms (already in ``loss``) as ``ppo/<name>``."""
         check_finite("PPO loss", loss.detach())
         self.optim.zero_grad(set_to_none=True)
         loss.backward()
@@ -455,8 +476,8 @@ class AmpTrainer:
             if k in out:
                 stats.setdefault("ppo/" + k, []).append(float(out[k].detach().float().mean()))
         stats.setdefault("ppo/grad_norm", []).append(float(gnorm))
-        if bounds is not None:
-            stats.setdefault("ppo/loss_bounds", []).append(float(bounds.detach()))
+        for k, v in extra.items():
+            stats.setdefault("ppo/" + k, []).append(float(v.detach()))
 
     def _disc_step(self, amp_policy: torch.Tensor, stats: dict[str, list[float]]) -> torch.Tensor:
         cfg, mb = self.cfg, self.cfg.amp_minibatch

@@ -137,8 +137,8 @@ class MappoTrainer(AmpTrainer):
         with warnings.catch_warnings():
             # advantages are normalised jointly over the minibatch and all agents (shared actor): intended
             warnings.filterwarnings("ignore", message="You requested advantage normalization")
-            out, bounds = self._ppo_loss(mb)
-        self._optimise(*self._ppo_total(out, bounds, train_actor), out, stats)
+            out, extra = self._ppo_loss(mb)
+        self._optimise(*self._ppo_total(out, extra, train_actor), out, stats)
 
     def _metrics(self, td: TensorDictBase, stats: dict[str, list[float]], dt: float, t_collect: float) -> dict:
         """Shared metrics (AMP's names: means over agents) plus ``agent{i}/...`` per agent."""

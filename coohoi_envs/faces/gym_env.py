@@ -33,8 +33,8 @@ def _spaces(core: CarryCore) -> tuple[gym.spaces.Box, gym.spaces.Box]:
 
 def world_info(res: StepResult, world: int, agent: int = 0, core: Optional[CarryCore] = None) -> dict[str, Any]:
     """The info dict of one agent in one world (SPEC §9); with ``core``, also the running stage
-    flags of its episode (``stage_fell`` ... ``stage_success``, SPEC §6) and its ``start_type``
-    (a code into ``config.START_TYPES``)."""
+    flags of its episode (``stage_fell`` ... ``stage_success``, SPEC §6), its ``start_type``
+    (a code into ``config.START_TYPES``) and ``episode_step`` (control steps since its reset)."""
     info: dict[str, Any] = {k: float(res.terms[k][world, agent]) for k in TERM_KEYS}
     info["reward_task"] = float(res.reward[world, agent])
     info["success"] = bool(res.success[world])
@@ -43,6 +43,7 @@ def world_info(res: StepResult, world: int, agent: int = 0, core: Optional[Carry
     if core is not None:
         info.update({k: bool(v) for k, v in zip(STAGE_KEYS, core.stage_flags[world])})
         info["start_type"] = int(core.start_type[world])
+        info["episode_step"] = int(core.steps[world])
     if res.reason[world]:
         info["termination_reason"] = REASONS[res.reason[world]]
     return info
@@ -155,6 +156,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
         for k, v in zip(STAGE_KEYS, self.core.stage_flags.T):
             info[k] = v.copy()
         info["start_type"] = self.core.start_type.astype(np.int64)
+        info["episode_step"] = self.core.steps.copy()
         return info
 
     def render(self):

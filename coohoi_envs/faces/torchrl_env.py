@@ -127,6 +127,7 @@ class CoopCarryTorchEnv(CoreFace, EnvBase):
         for i, k in enumerate(STAGE_KEYS):
             self._info[k][sel] = np.repeat(flags[:, i : i + 1], N, axis=1)
         self._info["start_type"][sel] = np.repeat(self.core.start_type[sel][:, None], N, axis=1)
+        self._info["episode_step"][sel] = np.repeat(self.core.steps[sel][:, None], N, axis=1)
         self._amp[sel] = res.amp_obs
 
     def _observation_td(self) -> TensorDict:

@@ -1,0 +1,95 @@
+"""The lift prior (amp/lift_prior.py): the pick-up clip's lift as action targets on grip-start steps,
+its loss, the env's ``episode_step`` info it reads, and the trainer's term."""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("torchrl")
+
+from coohoi_baselines.amp.config import preset  # noqa: E402
+from coohoi_baselines.amp.lift_prior import GRIP_CODE, LiftPrior, lift_prior_loss  # noqa: E402
+from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY, AmpTrainer  # noqa: E402
+from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig  # noqa: E402
+from coohoi_envs.core import CarryCore  # noqa: E402
+from coohoi_envs.humanoid import action_map  # noqa: E402
+
+GRIP_ENV = dict(PRESETS["easy_aligned"], start_mix={"grip": 1.0}, max_episode_steps=6)
+
+
+def test_the_table_starts_at_a_grip_start_pose_and_follows_the_clip():
+    prior = LiftPrior.from_env_kwargs(GRIP_ENV, speed=1.0, steps=60)
+    core = CarryCore(CarryConfig(**GRIP_ENV), num_worlds=2, seed=0)
+    core.reset()
+    assert (core.start_type == GRIP_CODE).all()
+    # a grip start is the clip's grip frame: its joint angles are the table's first row
+    start_actions = action_map().actions(core.dof_pos()[:, 0])
+    np.testing.assert_allclose(prior.table[0].numpy(), start_actions[0], atol=1e-5)
+    assert prior.table.shape[0] > 10 and prior.table.shape[1] == 28
+    assert (prior.table[-1] - prior.table[0]).abs().max() > 0.1  # the lift moves the joints
+
+
+def test_targets_cover_grip_starts_before_steps_at_the_clip_speed():
+    table = torch.arange(5.0)[:, None].expand(5, 28)
+    prior = LiftPrior(table, speed=0.5, steps=8)
+    start = torch.tensor([GRIP_CODE, GRIP_CODE, GRIP_CODE, GRIP_CODE, START_TYPES.index("lift"), 0], dtype=torch.float32)
+    step = torch.tensor([0.0, 3.0, 7.0, 8.0, 1.0, 1.0])
+    action, mask = prior.targets(start, step)
+    assert mask.tolist() == [True, True, True, False, False, False]
+    # frame ⌊t · 0.5⌋, held at the last: 0, 1, 3, then 4 (= min(4, 4))
+    assert action[:4, 0].tolist() == [0.0, 1.0, 3.0, 4.0]
+
+
+def test_loss_is_the_masked_mean_of_the_summed_square():
+    loc = torch.zeros(3, 2, requires_grad=True)
+    target = torch.tensor([[1.0, 1.0], [2.0, 0.0], [5.0, 5.0]])
+    mask = torch.tensor([True, True, False])
+    loss = lift_prior_loss(loc, target, mask)
+    assert loss.item() == pytest.approx((2.0 + 4.0) / 2)
+    loss.backward()
+    assert loc.grad[2].abs().sum() == 0 and loc.grad[0].abs().sum() > 0  # unmasked rows get no gradient
+    assert lift_prior_loss(loc, target, torch.zeros(3, dtype=torch.bool)).item() == 0.0
+
+
+def test_envs_report_the_episode_step():
+    import gymnasium as gym
+
+    import coohoi_envs  # noqa: F401
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
+
+    env = gym.make("CooHOI-Carry-v0", max_episode_steps=50)
+    _, info = env.reset(seed=0)
+    assert info["episode_step"] == 0
+    for k in range(1, 4):
+        _, _, term, trunc, info = env.step(env.action_space.sample() * 0)
+        assert info["episode_step"] == k
+    tenv = CoopCarryTorchEnv(num_worlds=2, num_agents=1, object="box", max_episode_steps=50, seed=0)
+    td = tenv.reset()
+    assert (td["humanoid", "info", "episode_step"] == 0).all()
+    td = tenv.rand_step(td)
+    assert (td["next", "humanoid", "info", "episode_step"] == 1).all()
+
+
+def test_bad_values_are_refused():
+    for field, bad in (("lift_prior_coeff", -1.0), ("lift_prior_speed", 0.0), ("lift_prior_steps", 0)):
+        with pytest.raises(ValueError, match=field):
+            preset("tiny", **{field: bad})
+
+
+def _one_iteration(coeff):
+    tr = AmpTrainer(preset("tiny", env_kwargs=dict(GRIP_ENV), seed=3, lift_prior_coeff=coeff), None)
+    try:
+        td = tr._rollout()[0] if coeff > 0 else None
+        mask_share = float(td.get(PRIOR_MASK_KEY).float().mean()) if td is not None else None
+        return tr.iteration(), mask_share
+    finally:
+        tr.close()
+
+
+def test_trainer_adds_and_logs_the_prior_on_grip_starts():
+    m, share = _one_iteration(1.0)
+    # every tiny episode is a 6-step grip start, so every row is a prior row (t < 60)
+    assert share == 1.0
+    assert m["ppo/loss_lift_prior"] > 0 and np.isfinite(m["ppo/loss_lift_prior"])
+    m0, _ = _one_iteration(0.0)
+    assert "ppo/loss_lift_prior" not in m0
