@@ -9,8 +9,10 @@ the box bottom's highest point (mean over worlds, before any fall), % of worlds 
 above 5 cm (SPEC §5's lifted) and above 10 cm, % that fell, and % still holding the box lifted at
 the end. If open-loop targets lift, the clip is a usable prior for a learnt lift (e.g. behaviour
 cloning of its targets); if they topple the humanoid, the lift needs closed-loop balance.
+``--policy`` adds rows for trained policies (shipped names or policy files, deterministic) on the
+same starts, scored the same way.
 
-    PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1
+    PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1 [--policy FILE ...]
 """
 
 from __future__ import annotations
@@ -20,20 +22,24 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_envs.config import PRESETS, CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
 from coohoi_envs.humanoid import action_map  # noqa: E402
 from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frames  # noqa: E402
 
 
-def playback(speed: float, worlds: int, steps: int, seed: int) -> dict:
-    """Play the clip's lift at ``speed`` frames a step from grip starts; figures over ``worlds``."""
-    core = CarryCore(CarryConfig(**dict(PRESETS["easy_aligned"], start_mix={"grip": 1.0},
-                                        termination_grace_steps=0)), num_worlds=worlds, seed=seed)
+def playback(speed: float, worlds: int, steps: int, seed: int, policy=None) -> dict:
+    """Play the clip's lift at ``speed`` frames a step (or ``policy``) from grip starts; figures over ``worlds``."""
+    env_kwargs = policy.env_kwargs if policy is not None else PRESETS["easy_aligned"]
+    core = CarryCore(CarryConfig(**dict(env_kwargs, start_mix={"grip": 1.0}, termination_grace_steps=0)),
+                     num_worlds=worlds, seed=seed)
     core.reset()
+    obs = core.compute(rewards=False).obs
     grip, top = lift_frames(core.motions)
     clip_targets = core.motions.qpos[grip: top + 1, 7:]  # the library's qpos: free root, then the 28 hinges
     amap = action_map()
@@ -41,11 +47,15 @@ def playback(speed: float, worlds: int, steps: int, seed: int) -> dict:
     fell = np.zeros(worlds, bool)
     best = bottom_height(core)
     for t in range(steps):
-        if speed == 0:
-            targets = start_pose
+        if policy is not None:
+            with torch.no_grad():
+                actions = policy(torch.as_tensor(obs[:, 0], dtype=torch.float32)).numpy()
+        elif speed == 0:
+            actions = amap.actions(start_pose)
         else:
-            targets = np.broadcast_to(clip_targets[min(int(t * speed), top - grip)], start_pose.shape)
-        res = core.step(amap.actions(targets)[:, None])
+            actions = amap.actions(np.broadcast_to(clip_targets[min(int(t * speed), top - grip)], start_pose.shape))
+        res = core.step(actions[:, None])
+        obs = res.obs
         fell |= res.reason == REASONS.index("fall")
         b = bottom_height(core)
         best = np.where(fell, best, np.maximum(best, b))
@@ -62,6 +72,8 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.0, 0.5, 1.0],
                     help="clip frames per control step (0 = hold the grip pose)")
     ap.add_argument("--seed", type=int, default=3000)
+    ap.add_argument("--policy", nargs="*", default=[], metavar="NAME_OR_FILE",
+                    help="trained policies to score on the same starts (pretrained names or policy files)")
     args = ap.parse_args(argv)
     if any(s < 0 for s in args.speeds):
         ap.error(f"--speeds {args.speeds}: speeds are clip frames per step, >= 0")
@@ -72,6 +84,14 @@ def main(argv=None) -> int:
         label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
               f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+    for name in args.policy:
+        try:
+            pol = pretrained.load(name)
+        except (ValueError, OSError) as err:
+            ap.error(f"--policy {name!r}: {err}")
+        r = playback(0.0, args.worlds, args.steps, args.seed, policy=pol)
+        print(f"| policy {name} (deterministic) | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | "
+              f"{100 * r['above_10cm']:.1f} | {100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
     return 0
 
 
