@@ -13,6 +13,7 @@ from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY, AmpTrainer  # noqa: E40
 from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.humanoid import action_map  # noqa: E402
+from coohoi_envs.terms.observations import AMP_JOINT_FEATURES, amp_features, joint_features  # noqa: E402
 
 GRIP_ENV = dict(PRESETS["easy_aligned"], start_mix={"grip": 1.0}, max_episode_steps=6)
 
@@ -29,15 +30,38 @@ def test_the_table_starts_at_a_grip_start_pose_and_follows_the_clip():
     assert (prior.table[-1] - prior.table[0]).abs().max() > 0.1  # the lift moves the joints
 
 
-def test_targets_cover_grip_starts_before_steps_at_the_clip_speed():
+def test_time_phase_targets_cover_grip_starts_before_steps_at_the_clip_speed():
     table = torch.arange(5.0)[:, None].expand(5, 28)
-    prior = LiftPrior(table, speed=0.5, steps=8)
+    prior = LiftPrior(table, speed=0.5, steps=8, phase="time")
     start = torch.tensor([GRIP_CODE, GRIP_CODE, GRIP_CODE, GRIP_CODE, START_TYPES.index("lift"), 0], dtype=torch.float32)
     step = torch.tensor([0.0, 3.0, 7.0, 8.0, 1.0, 1.0])
     action, mask = prior.targets(start, step)
     assert mask.tolist() == [True, True, True, False, False, False]
     # frame ⌊t · 0.5⌋, held at the last: 0, 1, 3, then 4 (= min(4, 4))
     assert action[:4, 0].tolist() == [0.0, 1.0, 3.0, 4.0]
+
+
+def test_state_phase_targets_the_frame_nearest_the_pose_plus_lookahead():
+    prior = LiftPrior.from_env_kwargs(GRIP_ENV, steps=60, lookahead=4)
+    F = prior.table.shape[0]
+    feats = prior.features
+    # AMP frames whose joint features are clip frames 0, 10 and the last: targets 4, 14, last
+    amp = torch.zeros(3, 105)
+    amp[:, AMP_JOINT_FEATURES] = feats[[0, 10, F - 1]]
+    start = torch.full((3,), float(GRIP_CODE))
+    action, mask = prior.targets(start, torch.tensor([0.0, 70.0, 5.0]), amp)
+    assert mask.tolist() == [True, False, True]
+    torch.testing.assert_close(action, prior.table[[4, 14, F - 1]])
+    # the env's own AMP frame at a grip start is the clip's grip frame: nearest frame 0
+    core = CarryCore(CarryConfig(**GRIP_ENV), num_worlds=2, seed=0)
+    core.reset()
+    amp_env = torch.as_tensor(core.compute(rewards=False).amp_obs[:, 0], dtype=torch.float32)
+    d = torch.cdist(amp_env[:, AMP_JOINT_FEATURES], feats)
+    assert (d.argmin(-1) == 0).all()
+    with pytest.raises(ValueError, match="AMP frames"):
+        prior.targets(start, torch.zeros(3))
+    with pytest.raises(ValueError, match="phase"):
+        LiftPrior(prior.table, 1.0, 60, prior.features, phase="tempo")
 
 
 def test_loss_is_the_masked_mean_of_the_summed_square():
@@ -71,7 +95,8 @@ def test_envs_report_the_episode_step():
 
 
 def test_bad_values_are_refused():
-    for field, bad in (("lift_prior_coeff", -1.0), ("lift_prior_speed", 0.0), ("lift_prior_steps", 0)):
+    for field, bad in (("lift_prior_coeff", -1.0), ("lift_prior_speed", 0.0), ("lift_prior_steps", 0),
+                       ("lift_prior_phase", "tempo"), ("lift_prior_lookahead", -1)):
         with pytest.raises(ValueError, match=field):
             preset("tiny", **{field: bad})
 
@@ -93,3 +118,11 @@ def test_trainer_adds_and_logs_the_prior_on_grip_starts():
     assert m["ppo/loss_lift_prior"] > 0 and np.isfinite(m["ppo/loss_lift_prior"])
     m0, _ = _one_iteration(0.0)
     assert "ppo/loss_lift_prior" not in m0
+
+
+def test_amp_joint_features_slice_holds_the_joint_rotations():
+    rng = np.random.default_rng(0)
+    dof = rng.uniform(-1, 1, (3, 28))
+    f = amp_features(rng.normal(size=(3, 3)), np.tile([1.0, 0, 0, 0], (3, 1)), rng.normal(size=(3, 3)),
+                     rng.normal(size=(3, 3)), dof, rng.normal(size=(3, 28)), rng.normal(size=(3, 4, 3)))
+    np.testing.assert_allclose(f[:, AMP_JOINT_FEATURES], joint_features(dof))

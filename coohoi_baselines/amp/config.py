@@ -13,6 +13,7 @@ from typing import Any, Optional, Sequence
 from ..common.device import check_device_name
 from ..common.networks import NetConfig
 from .curriculum import CurriculumConfig
+from .lift_prior import PHASES as LIFT_PRIOR_PHASES
 
 
 ADAM_IMPLS = ("fused", "foreach", "single")
@@ -52,8 +53,11 @@ class AmpConfig:
     bounds_loss_coeff: float = 10.0
     # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
-    # lift at lift_prior_speed clip frames a step; 0 switches it off (not in the released code)
+    # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
+    # "state" the one nearest the current joint pose + lift_prior_lookahead, "time" ⌊t · speed⌋
     lift_prior_coeff: float = 0.0
+    lift_prior_phase: str = "state"
+    lift_prior_lookahead: int = 4
     lift_prior_speed: float = 1.0
     lift_prior_steps: int = 60
     normalize_advantage: bool = True
@@ -161,6 +165,10 @@ class AmpConfig:
             raise ValueError(f"lift_prior_coeff must be a number >= 0, got {self.lift_prior_coeff!r}")
         if not isinstance(self.lift_prior_speed, (int, float)) or not self.lift_prior_speed > 0:
             raise ValueError(f"lift_prior_speed must be a number > 0 (clip frames a step), got {self.lift_prior_speed!r}")
+        if self.lift_prior_phase not in LIFT_PRIOR_PHASES:
+            raise ValueError(f"lift_prior_phase must be one of {sorted(LIFT_PRIOR_PHASES)}, got {self.lift_prior_phase!r}")
+        if not isinstance(self.lift_prior_lookahead, int) or self.lift_prior_lookahead < 0:
+            raise ValueError(f"lift_prior_lookahead must be an int >= 0 (clip frames), got {self.lift_prior_lookahead!r}")
         if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:

@@ -6,19 +6,29 @@ targets from the same starts (``benchmarks/lift_playback.py``), raises the box's
 5–10 cm in most worlds but topples the humanoid — a motion to start from, not a controller. This
 term pulls the actor's Gaussian means on grip-start steps towards that motion's actions:
 
-    L_prior = mean over prior rows of Σ_dims (μ − a_clip(t))²
+    L_prior = mean over prior rows of Σ_dims (μ − a_clip(k))²
 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
-below ``steps``, and a_clip(t) = ``action_map().actions`` of the clip's joint angles at frame
-grip + min(⌊t · speed⌋, top − grip) (``starts.builders.lift_frames``: the grip frame to the top
-of the lift, then held). PPO's own objective stays; the trainer weights this term by
-``lift_prior_coeff`` (0: off). Sum over dims and mean over rows, as the action-bounds loss.
+below ``steps``, and a_clip(k) = ``action_map().actions`` of the clip's joint angles at frame
+grip + k of the lift (``starts.builders.lift_frames``: the grip frame to the top, then held).
+Which frame k, by ``phase`` (``PHASES``):
+
+- ``"state"`` (default): the clip frame nearest the agent's current joint rotations (the AMP
+  frame's joint features), ``lookahead`` frames on. A function of the state, so a Markov policy
+  can represent it: this rule played as PD targets (lookahead 4) lifts the box ≥ 5 cm from 88 %
+  of grip starts without a fall (docs/benchmarks.md, sessions 15–17).
+- ``"time"``: frame ⌊t · speed⌋. Not a function of the state: at t = 0 the target is the start
+  pose itself, so a deterministic policy that fits it stays there (measured: lifted 0 %).
+
+PPO's own objective stays; the trainer weights this term by ``lift_prior_coeff`` (0: off). Sum
+over dims and mean over rows, as the action-bounds loss.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from functools import partial
+from typing import Any, Callable, Mapping, Optional
 
 import numpy as np
 import torch
@@ -27,6 +37,7 @@ from coohoi_envs.config import START_TYPES, CarryConfig
 from coohoi_envs.humanoid import action_map
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.starts.builders import lift_frames
+from coohoi_envs.terms.observations import AMP_JOINT_FEATURES
 
 GRIP_CODE = START_TYPES.index("grip")
 
@@ -36,25 +47,55 @@ class LiftPrior:
     """The clip's lift as an action table, and the rows of a batch it applies to."""
 
     table: torch.Tensor  # (F, 28) actions of clip frames grip … top
-    speed: float  # clip frames per control step
+    speed: float  # clip frames per control step ("time" phase)
     steps: int  # episode steps from the start the prior covers
+    features: Optional[torch.Tensor] = None  # (F, 52) the frames' AMP joint features ("state" phase)
+    phase: str = "state"
+    lookahead: int = 4  # frames past the nearest ("state" phase)
+
+    def __post_init__(self) -> None:
+        if self.phase not in PHASES:
+            raise ValueError(f"lift prior phase {self.phase!r}: choose one of {sorted(PHASES)}")
+        if self.phase == "state" and self.features is None:
+            raise ValueError("the 'state' lift prior phase needs the clip frames' AMP joint features")
 
     @classmethod
     def from_env_kwargs(cls, env_kwargs: Mapping[str, Any], speed: float = 1.0, steps: int = 60,
-                        device: Any = "cpu") -> "LiftPrior":
+                        device: Any = "cpu", phase: str = "state", lookahead: int = 4) -> "LiftPrior":
         """The prior of the motion set the env with ``env_kwargs`` starts its grip episodes from."""
         ms = CarryConfig(**dict(env_kwargs)).motion_set
         library = ms if hasattr(ms, "qpos") else MotionLibrary.from_file(ms or DEFAULT_MOTION_SET)
         grip, top = lift_frames(library)
         actions = action_map().actions(library.qpos[grip: top + 1, 7:])  # qpos: free root, then the 28 hinges
-        return cls(torch.as_tensor(actions, dtype=torch.float32, device=device), float(speed), int(steps))
+        as_t = partial(torch.as_tensor, dtype=torch.float32, device=device)
+        return cls(as_t(actions), float(speed), int(steps), as_t(library.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]),
+                   phase, int(lookahead))
 
-    def targets(self, start_type: torch.Tensor, episode_step: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(actions (..., 28), mask (...) bool) for rows with these start codes and episode steps."""
+    def targets(self, start_type: torch.Tensor, episode_step: torch.Tensor,
+                amp_frame: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """(actions (..., 28), mask (...) bool) for rows with these start codes, episode steps and
+        current AMP frames (..., 105; the "state" phase reads them)."""
         t = episode_step.round().long().clamp_min(0)
-        frame = torch.floor(t.float() * self.speed).long().clamp_max(self.table.shape[0] - 1)
+        frame = PHASES[self.phase](self, t, amp_frame).clamp(0, self.table.shape[0] - 1)
         mask = (start_type.round().long() == GRIP_CODE) & (t < self.steps)
         return self.table[frame], mask
+
+
+def _time_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Optional[torch.Tensor]) -> torch.Tensor:
+    return torch.floor(t.float() * prior.speed).long()
+
+
+def _state_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Optional[torch.Tensor]) -> torch.Tensor:
+    if amp_frame is None:
+        raise ValueError("the 'state' lift prior phase needs the rows' AMP frames")
+    joints = amp_frame[..., AMP_JOINT_FEATURES]
+    nearest = torch.cdist(joints.reshape(-1, joints.shape[-1]), prior.features).argmin(-1)
+    return nearest.reshape(t.shape) + prior.lookahead
+
+
+# how a row picks its clip frame: name → (prior, episode steps, AMP frames) → frame indices
+PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Optional[torch.Tensor]], torch.Tensor]] = {
+    "time": _time_phase, "state": _state_phase}
 
 
 def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
@@ -64,4 +105,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "LiftPrior", "lift_prior_loss"]
+__all__ = ["GRIP_CODE", "PHASES", "LiftPrior", "lift_prior_loss"]

@@ -196,7 +196,7 @@ class AmpTrainer:
         self.lift_prior = None
         if getattr(cfg, "lift_prior_coeff", 0.0) > 0:
             self.lift_prior = LiftPrior.from_env_kwargs(cfg.env_kwargs, cfg.lift_prior_speed, cfg.lift_prior_steps,
-                                                        self.device)
+                                                        self.device, cfg.lift_prior_phase, cfg.lift_prior_lookahead)
             self._ppo_keys = sorted(set(self._ppo_keys) | {PRIOR_ACTION_KEY, PRIOR_MASK_KEY}, key=str)
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
@@ -278,7 +278,8 @@ class AmpTrainer:
         self._check_batch(td)
         if self.lift_prior is not None:  # the clip's action at each grip-start step (amp/lift_prior.py)
             action, mask = self.lift_prior.targets(td.get((GROUP, "info", "start_type")),
-                                                   td.get((GROUP, "info", "episode_step")))
+                                                   td.get((GROUP, "info", "episode_step")),
+                                                   td.get((GROUP, "info", "amp_obs")))
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
 

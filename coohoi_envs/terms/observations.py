@@ -34,6 +34,9 @@ TASK_FIELDS: tuple[tuple[str, int], ...] = (
 HUMANOID_STATE_DIM = sum(n for _, n in HUMANOID_STATE_FIELDS)  # 223
 TASK_DIM = sum(n for _, n in TASK_FIELDS)  # 75
 AMP_FEATURE_DIM = 105
+# joint rotations inside an AMP frame (amp_features' layout: root height 1, root rotation and
+# velocities 12, then 16 three-dof joints as tan/norm 48 + 4 hinges)
+AMP_JOINT_FEATURES = slice(13, 13 + 52)
 
 # Vertex order of a handle box, as signs of its half-extents in the handle frame (x towards the
 # object, z up). Fixed so that every handle presents its corners in the same order.
