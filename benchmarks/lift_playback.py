@@ -9,10 +9,11 @@ the box bottom's highest point (mean over worlds, before any fall), % of worlds 
 above 5 cm (SPEC §5's lifted) and above 10 cm, % that fell, and % still holding the box lifted at
 the end. If open-loop targets lift, the clip is a usable prior for a learnt lift (e.g. behaviour
 cloning of its targets); if they topple the humanoid, the lift needs closed-loop balance.
-``--policy`` adds rows for trained policies (shipped names or policy files, deterministic) on the
+``--lookaheads`` adds rows for the state-indexed rule of the lift prior's "state" phase (target:
+the clip frame nearest the current joint pose, L frames on), ``--policy`` rows for trained policies (shipped names or policy files, deterministic) on the
 same starts, scored the same way.
 
-    PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1 [--policy FILE ...]
+    PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1 [--lookaheads 3 4 5] [--policy FILE ...]
 """
 
 from __future__ import annotations
@@ -31,17 +32,21 @@ from coohoi_envs.config import PRESETS, CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
 from coohoi_envs.humanoid import action_map  # noqa: E402
 from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frames  # noqa: E402
+from coohoi_envs.terms.observations import AMP_JOINT_FEATURES  # noqa: E402
 
 
-def playback(speed: float, worlds: int, steps: int, seed: int, policy=None) -> dict:
-    """Play the clip's lift at ``speed`` frames a step (or ``policy``) from grip starts; figures over ``worlds``."""
+def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None) -> dict:
+    """Play the clip's lift at ``speed`` frames a step (or ``policy``, or the nearest frame + ``lookahead``)
+    from grip starts; figures over ``worlds``."""
     env_kwargs = policy.env_kwargs if policy is not None else PRESETS["easy_aligned"]
     core = CarryCore(CarryConfig(**dict(env_kwargs, start_mix={"grip": 1.0}, termination_grace_steps=0)),
                      num_worlds=worlds, seed=seed)
     core.reset()
-    obs = core.compute(rewards=False).obs
+    res = core.compute(rewards=False)
+    obs = res.obs
     grip, top = lift_frames(core.motions)
     clip_targets = core.motions.qpos[grip: top + 1, 7:]  # the library's qpos: free root, then the 28 hinges
+    clip_joints = core.motions.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]
     amap = action_map()
     start_pose = core._qpos[:, core.idx.dof_qpos[0]].copy()
     fell = np.zeros(worlds, bool)
@@ -50,6 +55,9 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None) -> d
         if policy is not None:
             with torch.no_grad():
                 actions = policy(torch.as_tensor(obs[:, 0], dtype=torch.float32)).numpy()
+        elif lookahead is not None:  # the lift prior's "state" phase (coohoi_baselines/amp/lift_prior.py)
+            d = ((res.amp_obs[:, 0, None, AMP_JOINT_FEATURES] - clip_joints[None]) ** 2).sum(-1)
+            actions = amap.actions(clip_targets[np.minimum(d.argmin(1) + lookahead, top - grip)])
         elif speed == 0:
             actions = amap.actions(start_pose)
         else:
@@ -72,6 +80,8 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.0, 0.5, 1.0],
                     help="clip frames per control step (0 = hold the grip pose)")
     ap.add_argument("--seed", type=int, default=3000)
+    ap.add_argument("--lookaheads", type=int, nargs="*", default=[],
+                    help="rows for the nearest clip frame + L as targets (the lift prior's 'state' phase)")
     ap.add_argument("--policy", nargs="*", default=[], metavar="NAME_OR_FILE",
                     help="trained policies to score on the same starts (pretrained names or policy files)")
     args = ap.parse_args(argv)
@@ -83,6 +93,12 @@ def main(argv=None) -> int:
         r = playback(s, args.worlds, args.steps, args.seed)
         label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
+              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+    if any(L < 0 for L in args.lookaheads):
+        ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
+    for L in args.lookaheads:
+        r = playback(0.0, args.worlds, args.steps, args.seed, lookahead=L)
+        print(f"| nearest clip frame + {L} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
               f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
     for name in args.policy:
         try:
