@@ -35,7 +35,8 @@ from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frame
 from coohoi_envs.terms.observations import AMP_JOINT_FEATURES  # noqa: E402
 
 
-def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None) -> dict:
+def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None,
+             noise: float = 0.0) -> dict:
     """Play the clip's lift at ``speed`` frames a step (or ``policy``, or the nearest frame + ``lookahead``)
     from grip starts; figures over ``worlds``."""
     env_kwargs = policy.env_kwargs if policy is not None else PRESETS["easy_aligned"]
@@ -49,6 +50,7 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
     clip_joints = core.motions.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]
     amap = action_map()
     start_pose = core._qpos[:, core.idx.dof_qpos[0]].copy()
+    noise_rng = np.random.default_rng(seed)
     fell = np.zeros(worlds, bool)
     best = bottom_height(core)
     for t in range(steps):
@@ -62,6 +64,8 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
             actions = amap.actions(start_pose)
         else:
             actions = amap.actions(np.broadcast_to(clip_targets[min(int(t * speed), top - grip)], start_pose.shape))
+            if noise > 0:
+                actions = actions + noise_rng.normal(0.0, noise, actions.shape)
         res = core.step(actions[:, None])
         obs = res.obs
         fell |= res.reason == REASONS.index("fall")
@@ -80,6 +84,8 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.0, 0.5, 1.0],
                     help="clip frames per control step (0 = hold the grip pose)")
     ap.add_argument("--seed", type=int, default=3000)
+    ap.add_argument("--noise", type=float, default=0.0,
+                    help="Gaussian noise std (action units) added to every clip-speed row's actions each step")
     ap.add_argument("--lookaheads", type=int, nargs="*", default=[],
                     help="rows for the nearest clip frame + L as targets (the lift prior's 'state' phase)")
     ap.add_argument("--policy", nargs="*", default=[], metavar="NAME_OR_FILE",
@@ -90,10 +96,13 @@ def main(argv=None) -> int:
     print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % |")
     print("|---|---|---|---|---|---|")
     for s in args.speeds:
-        r = playback(s, args.worlds, args.steps, args.seed)
+        r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise)
         label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
+        label += f", noise σ {args.noise:g}" if s > 0 and args.noise > 0 else ""
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
               f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+    if args.noise < 0:
+        ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
     if any(L < 0 for L in args.lookaheads):
         ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
     for L in args.lookaheads:
