@@ -109,13 +109,14 @@ def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
     assert "RUN " in err and "no checkpoint there" in err and "--eval" in err and "Traceback" not in err
 
 
-def test_the_shipped_policy_loads_and_runs_on_its_own_config():
-    """The package's carry_easy file: weights_only loadable, (B, 298) → (B, 28) in [-1, 1], its
-    env_kwargs build the env, and its card says how it was made and how it did."""
+@pytest.mark.parametrize("name", ["carry_easy", "carry_easy_s9"])
+def test_the_shipped_policy_loads_and_runs_on_its_own_config(name):
+    """The package's policy files: weights_only loadable, (B, 298) → (B, 28) in [-1, 1], their
+    env_kwargs build the env, and their cards say how they were made and how they did."""
     import gymnasium as gym
 
-    assert "carry_easy" in pretrained.available()
-    pol = pretrained.load("carry_easy")
+    assert name in pretrained.available()
+    pol = pretrained.load(name)
     card = pol.card
     assert card["command"].startswith("coohoi train amp --preset cpu-curriculum") and card["frames"] > 1_000_000
     assert card["wall_minutes"] > 60 and any("Success Rate (%)" in t for t in card["evaluation"].values())
