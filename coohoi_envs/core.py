@@ -168,10 +168,9 @@ class CarryCore:
         return {name: float(p) for name, p in zip(START_TYPES, self._start_probs) if p > 0}
 
     def _load_library(self):
-        from .motions import DEFAULT_MOTION_SET, MotionLibrary
+        from .motions import library_of
 
-        ms = self.cfg.motion_set
-        return ms if hasattr(ms, "sample_states") else MotionLibrary.from_file(ms or DEFAULT_MOTION_SET)
+        return library_of(self.cfg.motion_set)
 
     def _start_types(self, n: int) -> np.ndarray:
         """(n,) start-type codes of a reset, drawn from the start mix (no draw for a single type)."""

@@ -15,8 +15,8 @@ Which frame k, by ``phase`` (``PHASES``):
 
 - ``"state"`` (default): the clip frame nearest the agent's current joint rotations (the AMP
   frame's joint features), ``lookahead`` frames on. A function of the state, so a Markov policy
-  can represent it: this rule played as PD targets (lookahead 4) lifts the box ≥ 5 cm from 88 %
-  of grip starts without a fall (docs/benchmarks.md, sessions 15–17).
+  can represent it: this rule played as PD targets (lookahead 4) lifts the box ≥ 5 cm from 95 %
+  of 64 grip starts without a fall (docs/benchmarks.md, sessions 15–17).
 - ``"time"``: frame ⌊t · speed⌋. Not a function of the state: at t = 0 the target is the start
   pose itself, so a deterministic policy that fits it stays there (measured: lifted 0 %).
 
@@ -30,12 +30,11 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any, Callable, Mapping, Optional
 
-import numpy as np
 import torch
 
 from coohoi_envs.config import START_TYPES, CarryConfig
 from coohoi_envs.humanoid import action_map
-from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
+from coohoi_envs.motions import library_of
 from coohoi_envs.starts.builders import lift_frames
 from coohoi_envs.terms.observations import AMP_JOINT_FEATURES
 
@@ -63,8 +62,7 @@ class LiftPrior:
     def from_env_kwargs(cls, env_kwargs: Mapping[str, Any], speed: float = 1.0, steps: int = 60,
                         device: Any = "cpu", phase: str = "state", lookahead: int = 4) -> "LiftPrior":
         """The prior of the motion set the env with ``env_kwargs`` starts its grip episodes from."""
-        ms = CarryConfig(**dict(env_kwargs)).motion_set
-        library = ms if hasattr(ms, "qpos") else MotionLibrary.from_file(ms or DEFAULT_MOTION_SET)
+        library = library_of(CarryConfig(**dict(env_kwargs)).motion_set)
         grip, top = lift_frames(library)
         actions = action_map().actions(library.qpos[grip: top + 1, 7:])  # qpos: free root, then the 28 hinges
         as_t = partial(torch.as_tensor, dtype=torch.float32, device=device)
