@@ -28,11 +28,11 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from coohoi_baselines import pretrained  # noqa: E402
+from coohoi_baselines.amp.lift_prior import LiftPrior  # noqa: E402
 from coohoi_envs.config import PRESETS, CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
 from coohoi_envs.humanoid import action_map  # noqa: E402
 from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frames  # noqa: E402
-from coohoi_envs.terms.observations import AMP_JOINT_FEATURES  # noqa: E402
 
 
 def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None,
@@ -44,10 +44,9 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
                      num_worlds=worlds, seed=seed)
     core.reset()
     res = core.compute(rewards=False)
-    obs = res.obs
     grip, top = lift_frames(core.motions)
     clip_targets = core.motions.qpos[grip: top + 1, 7:]  # the library's qpos: free root, then the 28 hinges
-    clip_joints = core.motions.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]
+    prior = LiftPrior.from_env_kwargs(env_kwargs, phase="state", lookahead=lookahead) if lookahead is not None else None
     amap = action_map()
     start_pose = core._qpos[:, core.idx.dof_qpos[0]].copy()
     noise_rng = np.random.default_rng(seed)
@@ -56,10 +55,10 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
     for t in range(steps):
         if policy is not None:
             with torch.no_grad():
-                actions = policy(torch.as_tensor(obs[:, 0], dtype=torch.float32)).numpy()
-        elif lookahead is not None:  # the lift prior's "state" phase (coohoi_baselines/amp/lift_prior.py)
-            d = ((res.amp_obs[:, 0, None, AMP_JOINT_FEATURES] - clip_joints[None]) ** 2).sum(-1)
-            actions = amap.actions(clip_targets[np.minimum(d.argmin(1) + lookahead, top - grip)])
+                actions = policy(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
+        elif prior is not None:  # the lift prior's own "state" targets (its mask is all grip starts here)
+            actions = prior.targets(torch.as_tensor(core.start_type, dtype=torch.float32), torch.full((worlds,), float(t)),
+                                    torch.as_tensor(res.amp_obs[:, 0], dtype=torch.float32))[0].double().numpy()
         elif speed == 0:
             actions = amap.actions(start_pose)
         else:
@@ -67,7 +66,6 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
             if noise > 0:
                 actions = actions + noise_rng.normal(0.0, noise, actions.shape)
         res = core.step(actions[:, None])
-        obs = res.obs
         fell |= res.reason == REASONS.index("fall")
         b = bottom_height(core)
         best = np.where(fell, best, np.maximum(best, b))
@@ -93,30 +91,31 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if any(s < 0 for s in args.speeds):
         ap.error(f"--speeds {args.speeds}: speeds are clip frames per step, >= 0")
+    if args.noise < 0:
+        ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
+    if any(L < 0 for L in args.lookaheads):
+        ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
+    policies = []
+    for name in args.policy:
+        try:
+            policies.append((name, pretrained.load(name)))
+        except (ValueError, OSError) as err:
+            ap.error(f"--policy {name!r}: {err}")
+
+    def row(label: str, r: dict) -> None:
+        print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
+              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+
     print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % |")
     print("|---|---|---|---|---|---|")
     for s in args.speeds:
         r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise)
         label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
-        label += f", noise σ {args.noise:g}" if s > 0 and args.noise > 0 else ""
-        print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
-              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
-    if args.noise < 0:
-        ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
-    if any(L < 0 for L in args.lookaheads):
-        ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
+        row(label + (f", noise σ {args.noise:g}" if s > 0 and args.noise > 0 else ""), r)
     for L in args.lookaheads:
-        r = playback(0.0, args.worlds, args.steps, args.seed, lookahead=L)
-        print(f"| nearest clip frame + {L} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
-              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
-    for name in args.policy:
-        try:
-            pol = pretrained.load(name)
-        except (ValueError, OSError) as err:
-            ap.error(f"--policy {name!r}: {err}")
-        r = playback(0.0, args.worlds, args.steps, args.seed, policy=pol)
-        print(f"| policy {name} (deterministic) | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | "
-              f"{100 * r['above_10cm']:.1f} | {100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+        row(f"nearest clip frame + {L}", playback(0.0, args.worlds, args.steps, args.seed, lookahead=L))
+    for name, pol in policies:
+        row(f"policy {name} (deterministic)", playback(0.0, args.worlds, args.steps, args.seed, policy=pol))
     return 0
 
 
