@@ -4,9 +4,14 @@ One run, one process, one env config and world count (``--preset``'s config on t
 of ``amp_learning.py``; the preset's own ``env_kwargs`` win):
 
 1. *env-only*: the TorchRL env alone, uniform random actions, ``step_and_maybe_reset``, torch
-   on one thread (as collection runs it) — measured before and after training, averaged;
-2. *training*: ``--warmup`` then ``--iterations`` timed trainer iterations; the wall split into
-   collection (of which the env's step), the rollout's style reward and GAE, and the updates;
+   on one thread (as collection runs it) — measured ``--rounds`` + 1 times, before, between and
+   after the training blocks, so that both rates sample the machine over the same minutes (one
+   before/after pair swung 3 878–5 536 frames/s, more than the gap to the target);
+2. *training*: ``--warmup`` iterations, then ``--iterations`` timed trainer iterations in
+   ``--rounds`` blocks (each later block after one untimed iteration, so a batch collected ahead
+   before the pause is not counted); the wall split into collection (of which the env's step),
+   the rollout's style reward and GAE, and the updates. Both rates are total frames over total
+   seconds;
 3. *same states* (in-process collection): one more collection through the trainer, then the env
    restored to the state it started from and the same actions replayed with no policy in the
    loop: the env's time on identical states inside collection and standalone;
@@ -16,7 +21,8 @@ of ``amp_learning.py``; the preset's own ``env_kwargs`` win):
 Prints each figure with the load average at that moment and the ratio training / env-only;
 exits 1 when the ratio is below ``--target`` (0.6, issue 15).
 
-    python benchmarks/train_throughput.py [--preset cpu] [--workers 0] [--collect-ahead] [--iterations 10] [--update-ab]
+    python benchmarks/train_throughput.py [--preset cpu] [--workers 0] [--collect-ahead] [--iterations 12] [--rounds 3]
+        [--update-ab ROUNDS]
 """
 
 from __future__ import annotations
@@ -103,7 +109,22 @@ def timed_training(tr: AmpTrainer, iterations: int, warmup: int) -> dict:
     env_s = sum(F / m["time/env_fps"] for m in rows)
     return {"train_fps": iterations * F / wall, "collect_s": collect_s / iterations, "env_s": env_s / iterations,
             "reward_gae_s": (parts["rollout"] - collect_s) / iterations, "rollout_s": parts["rollout"] / iterations,
-            "update_s": (wall - parts["rollout"]) / iterations, "wall_s": wall / iterations}
+            "update_s": (wall - parts["rollout"]) / iterations, "wall_s": wall / iterations, "iterations": iterations}
+
+
+def split(iterations: int, rounds: int) -> list[int]:
+    """``iterations`` as ``rounds`` near-equal block sizes."""
+    return [iterations // rounds + (k < iterations % rounds) for k in range(rounds)]
+
+
+def combine(blocks: list[dict]) -> dict:
+    """Per-iteration parts averaged over blocks (weighted by their iterations); frames/s over all."""
+    n = np.array([b["iterations"] for b in blocks], dtype=float)
+    out = {k: float(np.dot(n, [b[k] for b in blocks]) / n.sum()) for k in blocks[0] if k not in ("iterations", "train_fps")}
+    out["train_fps"] = float(sum(b["train_fps"] * b["wall_s"] * b["iterations"] for b in blocks)
+                             / sum(b["wall_s"] * b["iterations"] for b in blocks))
+    out["iterations"] = int(n.sum())
+    return out
 
 
 def same_states(tr: AmpTrainer) -> tuple[float, float, bool]:
@@ -167,13 +188,16 @@ def main(argv=None) -> int:
     ap.add_argument("--collect-ahead", action="store_true",
                     help="collect_ahead: the next batch collected in a thread during the update")
     ap.add_argument("--num-envs", type=int, default=None, help="worlds (default: the preset's)")
-    ap.add_argument("--iterations", type=int, default=10)
+    ap.add_argument("--iterations", type=int, default=12, help="timed iterations, over all rounds")
+    ap.add_argument("--rounds", type=int, default=3, help="training blocks, with env-only measured between them")
     ap.add_argument("--warmup", type=int, default=3)
     ap.add_argument("--env-steps", type=int, default=300, help="steps of each env-only measurement")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--target", type=float, default=TARGET, help="training / env-only ratio to meet")
     ap.add_argument("--update-ab", type=int, default=0, metavar="ROUNDS", help="also run the update A/B")
     args = ap.parse_args(argv)
+    if not 1 <= args.rounds <= args.iterations:
+        ap.error(f"--rounds {args.rounds} must be between 1 and --iterations ({args.iterations})")
 
     base = preset(args.preset)
     over = {"seed": args.seed, "collector_workers": args.workers, "collect_ahead": args.collect_ahead,
@@ -187,11 +211,20 @@ def main(argv=None) -> int:
           f"{args.iterations} timed iterations after "
           f"{args.warmup}; {load()}")
 
-    env_before = env_only_fps(cfg, args.env_steps, args.seed)
-    print(f"env-only, random actions (before): {env_before:8.0f} frames/s   {load()}", flush=True)
+    env_rates = [env_only_fps(cfg, args.env_steps, args.seed)]
+    print(f"env-only, random actions (1/{args.rounds + 1}): {env_rates[0]:8.0f} frames/s   {load()}", flush=True)
     tr = AmpTrainer(cfg, None)
+    blocks = []
     try:
-        r = timed_training(tr, args.iterations, args.warmup)
+        for k, n in enumerate(split(args.iterations, args.rounds)):
+            if k:  # env-only between blocks: nothing may collect beside it
+                tr._finish_ahead()
+                env_rates.append(env_only_fps(cfg, args.env_steps, args.seed + k))
+                print(f"env-only, random actions ({k + 1}/{args.rounds + 1}): {env_rates[-1]:8.0f} frames/s   {load()}",
+                      flush=True)
+            blocks.append(timed_training(tr, n, args.warmup if k == 0 else 1))
+            print(f"training block {k + 1}/{args.rounds}: {blocks[-1]['train_fps']:8.0f} frames/s   {load()}", flush=True)
+        r = combine(blocks)
         print(f"training:                         {r['train_fps']:8.0f} frames/s   {load()}")
         if cfg.collect_ahead:  # collection runs beside the update: the wall is not a sum of the parts
             print(f"  per iteration {r['wall_s']:.3f} s; collection {r['collect_s']:.3f} (env step {r['env_s']:.3f}) "
@@ -212,9 +245,11 @@ def main(argv=None) -> int:
             update_ab(tr, args.update_ab)
     finally:
         tr.close()
-    env_after = env_only_fps(cfg, args.env_steps, args.seed + 1)
-    print(f"env-only, random actions (after):  {env_after:8.0f} frames/s   {load()}")
-    ratio = r["train_fps"] / (0.5 * (env_before + env_after))
+    env_rates.append(env_only_fps(cfg, args.env_steps, args.seed + args.rounds))
+    print(f"env-only, random actions ({args.rounds + 1}/{args.rounds + 1}): {env_rates[-1]:8.0f} frames/s   {load()}")
+    env_fps = len(env_rates) / sum(1.0 / x for x in env_rates)  # equal frames each: total frames / total seconds
+    print(f"env-only over the run: {env_fps:.0f} frames/s (measurements {min(env_rates):.0f}–{max(env_rates):.0f})")
+    ratio = r["train_fps"] / env_fps
     ok = ratio >= args.target
     print(f"training / env-only = {ratio:.2f} (target >= {args.target:.2f}): {'met' if ok else 'NOT met'}")
     return 0 if ok else 1

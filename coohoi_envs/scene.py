@@ -33,6 +33,9 @@ class PhysicsConfig:
     iterations: int = 50
     ls_iterations: int = 20
     noslip_iterations: int = 0
+    # the constraint Jacobian's layout; MuJoCo's "auto" picks dense below 60 DOFs, yet sparse is
+    # ≈ 7 % faster for one humanoid and its object (40 DOFs) with the same result (docs/benchmarks.md)
+    jacobian: str = "sparse"
 
     def __post_init__(self) -> None:
         if not self.timestep > 0:
@@ -48,8 +51,9 @@ class PhysicsConfig:
             ("integrator", mujoco.mjtIntegrator, self.integrator),
             ("cone", mujoco.mjtCone, self.cone),
             ("solver", mujoco.mjtSolver, self.solver),
+            ("jacobian", mujoco.mjtJacobian, self.jacobian),
         ):
-            prefix = {"integrator": "mjINT_", "cone": "mjCONE_", "solver": "mjSOL_"}[name]
+            prefix = {"integrator": "mjINT_", "cone": "mjCONE_", "solver": "mjSOL_", "jacobian": "mjJAC_"}[name]
             if not hasattr(enum, prefix + value.upper()):
                 raise ValueError(f"physics.{name}={value!r} is not a MuJoCo {name}")
         if self.impratio < 1:
@@ -65,6 +69,7 @@ class PhysicsConfig:
         opt.integrator = getattr(mujoco.mjtIntegrator, "mjINT_" + self.integrator.upper())
         opt.cone = getattr(mujoco.mjtCone, "mjCONE_" + self.cone.upper())
         opt.solver = getattr(mujoco.mjtSolver, "mjSOL_" + self.solver.upper())
+        opt.jacobian = getattr(mujoco.mjtJacobian, "mjJAC_" + self.jacobian.upper())
         opt.impratio = self.impratio
         opt.iterations = self.iterations
         opt.ls_iterations = self.ls_iterations

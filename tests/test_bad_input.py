@@ -36,7 +36,8 @@ def test_bad_config_through_gym_make():
 
 
 @pytest.mark.parametrize("kwargs, match", [({"timestep": 0.0}, "timestep"), ({"control_hz": 7.0}, "control_hz"),
-                                           ({"cone": "round"}, "round"), ({"impratio": 0.5}, "impratio")])
+                                           ({"cone": "round"}, "round"), ({"impratio": 0.5}, "impratio"),
+                                           ({"jacobian": "banded"}, "banded")])
 def test_bad_physics_config(kwargs, match):
     with pytest.raises(ValueError, match=match):
         PhysicsConfig(**kwargs)

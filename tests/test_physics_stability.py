@@ -70,3 +70,27 @@ def test_get_state_set_state_continues_bit_for_bit():
     a.reset(np.array([1]))
     b.reset(np.array([1]))  # the reset draws continue identically too
     np.testing.assert_array_equal(a.compute().obs, b.compute().obs)
+
+
+def test_sparse_jacobian_is_the_default_and_steps_like_dense():
+    """The sparse constraint Jacobian (faster at 40 DOFs) changes the layout, not the physics."""
+    import mujoco
+
+    from coohoi_envs.objects import make_object
+    from coohoi_envs.scene import PhysicsConfig, build_scene
+
+    out = {}
+    for jac in ("dense", "sparse"):
+        scene = build_scene(make_object("box"), physics=PhysicsConfig(jacobian=jac))
+        m = scene.model
+        assert m.opt.jacobian == getattr(mujoco.mjtJacobian, "mjJAC_" + jac.upper())
+        d = mujoco.MjData(m)
+        d.qpos[:] = scene.qpos0
+        rng = np.random.default_rng(0)
+        for _ in range(60):  # ≈ 0.5 s of random PD targets: the humanoid falls onto the floor
+            d.ctrl[:] = rng.uniform(-1, 1, m.nu)
+            mujoco.mj_step(m, d)
+        assert d.ncon > 0
+        out[jac] = d.qpos.copy()
+    assert PhysicsConfig().jacobian == "sparse"
+    np.testing.assert_allclose(out["sparse"], out["dense"], atol=1e-8)
