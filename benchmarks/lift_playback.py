@@ -11,7 +11,10 @@ the end. If open-loop targets lift, the clip is a usable prior for a learnt lift
 cloning of its targets); if they topple the humanoid, the lift needs closed-loop balance.
 ``--lookaheads`` adds rows for the state-indexed rule of the lift prior's "state" phase (target:
 the clip frame nearest the current joint pose, L frames on), ``--policy`` rows for trained policies (shipped names or policy files, deterministic) on the
-same starts, scored the same way.
+same starts, scored the same way. ``--trace K`` adds, under each row, the course of the lift every
+K steps: the bottom's mean height and % above 5 cm, the root's height, the hands' mean depth below the box's top
+face and their squeeze (how far the hand spheres sink into the faces they press, along the axis
+the hands are apart on; ≤ 0 is no squeeze), in the box's own frame, over the worlds not fallen.
 
     PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1 [--lookaheads 3 4 5] [--policy FILE ...]
 """
@@ -31,12 +34,27 @@ from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_baselines.amp.lift_prior import LiftPrior  # noqa: E402
 from coohoi_envs.config import PRESETS, CarryConfig  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
-from coohoi_envs.humanoid import action_map  # noqa: E402
-from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, lift_frames  # noqa: E402
+from coohoi_envs.humanoid import BODY_NAMES, action_map  # noqa: E402
+from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height, hand_radius, lift_frames  # noqa: E402
+
+
+def hands_on_box(core) -> tuple[np.ndarray, np.ndarray]:
+    """(B,) mean depth of the two hands below the box's top face, and (B,) mean squeeze depth: hand
+    radius + the box's half extent − |hand offset| along the box axis (x or y) the hands are apart on."""
+    v, sc = core.variant, core.scale[:, None]
+    half, centre = core.pool.half_extents[v] * sc, core._bbox_center[v] * sc
+    mat = core._xmat[:, core.idx.object_body].reshape(-1, 3, 3)
+    origin = core._xpos[:, core.idx.object_body] + np.einsum("bij,bj->bi", mat, centre)
+    hands = core.idx.body[0, [BODY_NAMES.index("right_hand"), BODY_NAMES.index("left_hand")]]
+    local = np.einsum("bji,bkj->bki", mat, core._xpos[:, hands] - origin[:, None])  # (B, 2, 3) box frame
+    axis = np.abs(local[:, 0, :2] - local[:, 1, :2]).argmax(axis=1)  # the axis the hands are apart on
+    along = np.take_along_axis(np.abs(local[..., :2]), axis[:, None, None].repeat(2, 1), axis=2)[..., 0]
+    squeeze = hand_radius() + np.take_along_axis(half[:, :2], axis[:, None], axis=1) - along
+    return (half[:, 2:3] - local[..., 2]).mean(axis=1), squeeze.mean(axis=1)
 
 
 def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None,
-             noise: float = 0.0) -> dict:
+             noise: float = 0.0, trace: int = 0) -> dict:
     """Play the clip's lift at ``speed`` frames a step (or ``policy``, or the nearest frame + ``lookahead``)
     from grip starts; figures over ``worlds``."""
     env_kwargs = policy.env_kwargs if policy is not None else PRESETS["easy_aligned"]
@@ -52,6 +70,7 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
     noise_rng = np.random.default_rng(seed)
     fell = np.zeros(worlds, bool)
     best = bottom_height(core)
+    course = []
     for t in range(steps):
         if policy is not None:
             with torch.no_grad():
@@ -69,10 +88,16 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
         fell |= res.reason == REASONS.index("fall")
         b = bottom_height(core)
         best = np.where(fell, best, np.maximum(best, b))
+        if trace and (t + 1) % trace == 0 and not fell.all():
+            below_top, squeeze = hands_on_box(core)
+            up = ~fell
+            root_z = core._xpos[:, core.idx.body[0, 0], 2]
+            course.append((t + 1, float(b[up].mean()), float(np.mean(b[up] >= LIFTED_BOTTOM)), float(root_z[up].mean()),
+                           float(below_top[up].mean()), float(squeeze[up].mean())))
     end_lifted = (~fell) & (bottom_height(core) >= LIFTED_BOTTOM)
     return {"max_bottom": float(best.mean()), "lifted": float(np.mean(best >= LIFTED_BOTTOM)),
             "above_10cm": float(np.mean(best >= 0.10)), "fell": float(fell.mean()),
-            "held_at_end": float(end_lifted.mean()), "frames": top - grip}
+            "held_at_end": float(end_lifted.mean()), "frames": top - grip, "course": course}
 
 
 def main(argv=None) -> int:
@@ -86,6 +111,8 @@ def main(argv=None) -> int:
                     help="Gaussian noise std (action units) added to every clip-speed row's actions each step")
     ap.add_argument("--lookaheads", type=int, nargs="*", default=[],
                     help="rows for the nearest clip frame + L as targets (the lift prior's 'state' phase)")
+    ap.add_argument("--trace", type=int, default=0, metavar="K",
+                    help="also print each row's course every K steps (bottom, hands below the top face, squeeze)")
     ap.add_argument("--policy", nargs="*", default=[], metavar="NAME_OR_FILE",
                     help="trained policies to score on the same starts (pretrained names or policy files)")
     args = ap.parse_args(argv)
@@ -93,6 +120,8 @@ def main(argv=None) -> int:
         ap.error(f"--speeds {args.speeds}: speeds are clip frames per step, >= 0")
     if args.noise < 0:
         ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
+    if args.trace < 0:
+        ap.error(f"--trace {args.trace}: a step interval, >= 0 (0: no course)")
     if any(L < 0 for L in args.lookaheads):
         ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
     policies = []
@@ -105,17 +134,21 @@ def main(argv=None) -> int:
     def row(label: str, r: dict) -> None:
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
               f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+        if r["course"]:
+            print("|   course: " + "; ".join(f"t{t} b {bm:.3f} m, {100 * up:.0f} % up, root {rz:.2f} m, hands {dt:.2f} m "
+                                            f"below the top, squeeze {1e3 * sq:.0f} mm"
+                                            for t, bm, up, rz, dt, sq in r["course"]) + " | | | | | |")
 
     print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % |")
     print("|---|---|---|---|---|---|")
     for s in args.speeds:
-        r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise)
+        r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise, trace=args.trace)
         label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
         row(label + (f", noise σ {args.noise:g}" if s > 0 and args.noise > 0 else ""), r)
     for L in args.lookaheads:
-        row(f"nearest clip frame + {L}", playback(0.0, args.worlds, args.steps, args.seed, lookahead=L))
+        row(f"nearest clip frame + {L}", playback(0.0, args.worlds, args.steps, args.seed, lookahead=L, trace=args.trace))
     for name, pol in policies:
-        row(f"policy {name} (deterministic)", playback(0.0, args.worlds, args.steps, args.seed, policy=pol))
+        row(f"policy {name} (deterministic)", playback(0.0, args.worlds, args.steps, args.seed, policy=pol, trace=args.trace))
     return 0
 
 

@@ -1,0 +1,80 @@
+"""How far a policy's walk gets from default starts: closest approach to the stand point, by start distance.
+
+Deterministic actions of a policy (a shipped name or a policy file) from default starts on the
+policy's own env config, ``--worlds`` worlds stepped together for one episode each. Per world: the
+root's start distance to the stand point (SPEC §5's x_s), its closest approach before the episode
+ended, and whether it fell. Printed: the closest approach's median and the share within 0.3 m
+(SPEC §6's "reached" radius, without its 0.5 s below 0.2 m/s) and 0.5 m, by fifths of the start
+distance, and the live worlds' median distance every second. A walk that stops a fixed distance
+short, whatever the start distance, shows as a flat closest-approach column.
+
+    python benchmarks/approach_trace.py [--policy carry_easy] [--worlds 64] [--seed 5000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from coohoi_baselines import pretrained  # noqa: E402
+from coohoi_envs.config import CarryConfig  # noqa: E402
+from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
+
+REACHED_RADIUS = 0.3  # SPEC §6
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--policy", default="carry_easy", help="shipped policy name or policy file")
+    ap.add_argument("--worlds", type=int, default=64)
+    ap.add_argument("--seed", type=int, default=5000)
+    args = ap.parse_args(argv)
+    if args.worlds < 5:
+        ap.error(f"--worlds {args.worlds}: at least 5 (the table splits them into fifths)")
+    try:
+        pol = pretrained.load(args.policy)
+    except (ValueError, OSError) as err:
+        ap.error(f"--policy {args.policy!r}: {err}")
+    torch.set_num_threads(1)
+    cfg = CarryConfig(**dict(pol.env_kwargs, start_mix={"default": 1.0}))
+    core = CarryCore(cfg, num_worlds=args.worlds, seed=args.seed)
+    core.reset()
+    res = core.compute(rewards=False)
+    W = args.worlds
+    start = res.stand_distance[:, 0].copy()
+    best, done, fell = start.copy(), np.zeros(W, bool), np.zeros(W, bool)
+    per_second = []
+    for t in range(cfg.max_episode_steps):
+        with torch.no_grad():
+            actions = pol(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
+        res = core.step(actions[:, None])  # ended worlds reset; their later steps are not counted
+        live = ~done
+        best = np.where(live, np.minimum(best, res.stand_distance[:, 0]), best)
+        fell |= live & (res.reason == REASONS.index("fall"))
+        done |= live & (res.terminated | res.truncated)
+        if (t + 1) % 30 == 0 and (~done).any():
+            per_second.append(f"{(t + 1) // 30} s {np.median(res.stand_distance[~done, 0]):.2f}")
+    print(f"# {args.policy}: {W} default starts (seed {args.seed}), deterministic, its env config")
+    print("| start distance to the stand point m | worlds | closest approach, median m | within 0.3 m % | "
+          "within 0.5 m % | fell % |")
+    print("|---|---|---|---|---|---|")
+    edges = np.quantile(start, np.linspace(0, 1, 6))
+    for k in range(5):
+        m = (start >= edges[k]) & (start <= edges[k + 1]) if k == 4 else (start >= edges[k]) & (start < edges[k + 1])
+        print(f"| {edges[k]:.2f}–{edges[k + 1]:.2f} | {m.sum()} | {np.median(best[m]):.2f} | "
+              f"{100 * np.mean(best[m] <= REACHED_RADIUS):.0f} | {100 * np.mean(best[m] <= 0.5):.0f} | "
+              f"{100 * np.mean(fell[m]):.0f} |")
+    print(f"| all | {W} | {np.median(best):.2f} | {100 * np.mean(best <= REACHED_RADIUS):.0f} | "
+          f"{100 * np.mean(best <= 0.5):.0f} | {100 * np.mean(fell):.0f} |")
+    print("live worlds' median distance to the stand point: " + ", ".join(per_second))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
