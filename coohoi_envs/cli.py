@@ -28,6 +28,7 @@ COMMANDS: dict[str, str] = {
     "evaluate": "coohoi_baselines.cli:add_evaluate_parser",
     "reproduce": "coohoi_baselines.reproduce:add_parser",
     "export": "coohoi_baselines.pretrained.export_cli:add_parser",
+    "plot": "coohoi_baselines.plot_cli:add_parser",
 }
 # top-level module → the extra that installs it (setup.cfg [options.extras_require]); a command whose
 # import misses one of these is listed with the install line; any other import failure is a bug and raises

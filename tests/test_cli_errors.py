@@ -57,6 +57,7 @@ CASES = [
     (["train", "amp", "--out", "{d}/new", "--bogus"], ["unrecognized", "--bogus", "coohoi train amp --help"]),
     (["render", "frame", "--env", "Foo-v0", "--out", "{d}/f.png"], ["--env", "CooHOI-Carry-v0"]),
     (["demo", "--seconds", "0", "--out", "{d}/d.gif"], ["--seconds"]),
+    (["plot", "{d}/missing"], ["RUN", "metrics.csv"]),
 ]
 
 

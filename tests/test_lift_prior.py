@@ -126,3 +126,11 @@ def test_amp_joint_features_slice_holds_the_joint_rotations():
     f = amp_features(rng.normal(size=(3, 3)), np.tile([1.0, 0, 0, 0], (3, 1)), rng.normal(size=(3, 3)),
                      rng.normal(size=(3, 3)), dof, rng.normal(size=(3, 28)), rng.normal(size=(3, 4, 3)))
     np.testing.assert_allclose(f[:, AMP_JOINT_FEATURES], joint_features(dof))
+
+
+def test_the_curriculum_preset_is_the_shipped_policys_run():
+    """`coohoi train amp --preset cpu-curriculum` is the command of the shipped `carry_easy`
+    (session 18: the state lift prior and widen_reached 0.3), not a --set away from it."""
+    cfg = preset("cpu-curriculum")
+    assert cfg.lift_prior_coeff == 1.0 and cfg.lift_prior_phase == "state" and cfg.lift_prior_steps == 60
+    assert cfg.curriculum.widen_reached == 0.3

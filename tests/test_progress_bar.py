@@ -35,6 +35,10 @@ def test_train_writes_curves_png_and_evaluate_prints_the_seeds_it_uses(tmp_path,
     assert main(["train", "amp", "--preset", "tiny", "--out", str(out), "--env-set", "max_episode_steps=6"]) == 0
     png = out / "curves.png"
     assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # `coohoi plot RUN` draws the same curves from metrics.csv alone (a run stopped before its end)
+    png.unlink()
+    assert main(["plot", str(out)]) == 0
+    assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     capsys.readouterr()
     assert main(["evaluate", str(out), "--episodes", "2", "--seeds", "2", "--env-set", "max_episode_steps=6"]) == 0
     printed = capsys.readouterr().out

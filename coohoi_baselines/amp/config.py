@@ -267,13 +267,19 @@ def _cpu_curriculum() -> AmpConfig:
     # of 0.1: session 9's walk fell apart when its 0.2 → 0.4 step came (falls 0.41 → 0.82–0.89)
     # holding starts' targets at their full 1-3 m from the first iteration: at 0.2 of it a carry of
     # one fixed length (~0.75 m, whatever the target) passed, and the carry curriculum rarely moved
+    # widen the walk at a smoothed reached rate of 0.3 (not 0.5): session 17's 2-hour run with it
+    # halved the falls from default starts (47.9 → 19.9 %); and the state-indexed lift prior on grip
+    # starts: with both, session 18's run is the first to lift the box from the floor by SPEC §6
+    # (4.7 % of grip starts; docs/benchmarks.md). The run with neither: --set lift_prior_coeff=0
+    # curriculum.widen_reached=0.5
     curriculum = CurriculumConfig(
         enabled=True, target_scale_start=1.0, approach_scale_start=0.2, approach_scale_step=0.1, widen_min_episodes=500,
+        widen_reached=0.3,
         mix_start={"holding": 0.25, "lift": 0.2, "grip": 0.15, "stand_point": 0.1, "default": 0.3},
         mix_carried={"holding": 0.15, "lift": 0.2, "grip": 0.15, "stand_point": 0.15, "default": 0.35},
         mix_lifted={"holding": 0.1, "lift": 0.1, "grip": 0.1, "stand_point": 0.15, "default": 0.55})
     return replace(base, env_kwargs=env, curriculum=curriculum, net=net, total_frames=20_000_000,
-                   task_reward_weight=1.0, style_reward_weight=0.0)
+                   task_reward_weight=1.0, style_reward_weight=0.0, lift_prior_coeff=1.0)
 
 
 PRESETS = {"paper": AmpConfig, "cpu": _cpu, "cpu-curriculum": _cpu_curriculum, "tiny": _tiny}
