@@ -65,8 +65,9 @@ def main(argv=None) -> int:
           "within 0.5 m % | fell % |")
     print("|---|---|---|---|---|---|")
     edges = np.quantile(start, np.linspace(0, 1, 6))
+    fifth = np.clip(np.searchsorted(edges, start, side="right") - 1, 0, 4)  # the largest start lands in the last
     for k in range(5):
-        m = (start >= edges[k]) & (start <= edges[k + 1]) if k == 4 else (start >= edges[k]) & (start < edges[k + 1])
+        m = fifth == k
         print(f"| {edges[k]:.2f}–{edges[k + 1]:.2f} | {m.sum()} | {np.median(best[m]):.2f} | "
               f"{100 * np.mean(best[m] <= REACHED_RADIUS):.0f} | {100 * np.mean(best[m] <= 0.5):.0f} | "
               f"{100 * np.mean(fell[m]):.0f} |")

@@ -13,15 +13,14 @@ from coohoi_envs.cli import UsageError
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from .reproduce import plot_curves
+    from .amp.cli import write_curves
 
     run = Path(args.run)
     if not (run / "metrics.csv").is_file():
         raise UsageError(f"RUN {run}: no metrics.csv there; pass the --out folder of a coohoi train run")
-    out = Path(args.out) if args.out else run / "curves.png"
-    if out.suffix.lower() != ".png":
-        raise UsageError(f"--out {out}: the curves are a PNG; give a path ending in .png")
-    plot_curves({run.name: run}, out, args.title or f"coohoi train: {run.name}")
+    if args.out is not None and Path(args.out).suffix.lower() != ".png":
+        raise UsageError(f"--out {args.out}: the curves are a PNG; give a path ending in .png")
+    out = write_curves(run, args.title or f"coohoi train: {run.name}", Path(args.out) if args.out else None)
     print(f"wrote {out}")
     return 0
 

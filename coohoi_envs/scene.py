@@ -18,6 +18,9 @@ from .objects import ObjectAsset
 MAX_AGENTS = 4
 FLOOR_BIT = 1  # floor and object collide with everything; humanoid i owns bit 1 << (i + 1)
 GRIP_BODIES = ("right_hand", "left_hand", "right_lower_arm", "left_lower_arm")
+# PhysicsConfig's named settings → (MuJoCo enum, its members' prefix): one table for the check and apply
+_ENUM_SETTINGS = {"integrator": (mujoco.mjtIntegrator, "mjINT_"), "cone": (mujoco.mjtCone, "mjCONE_"),
+                  "solver": (mujoco.mjtSolver, "mjSOL_"), "jacobian": (mujoco.mjtJacobian, "mjJAC_")}
 
 
 @dataclass(frozen=True)
@@ -33,8 +36,8 @@ class PhysicsConfig:
     iterations: int = 50
     ls_iterations: int = 20
     noslip_iterations: int = 0
-    # the constraint Jacobian's layout; MuJoCo's "auto" picks dense below 60 DOFs, yet sparse is
-    # ≈ 7 % faster for one humanoid and its object (40 DOFs) with the same result (docs/benchmarks.md)
+    # the constraint Jacobian's layout; MuJoCo's "auto" picks dense below 60 DOFs, yet sparse costs
+    # ≈ 23 % less CPU a 64-world step for one humanoid and its object (40 DOFs), same result (docs/physics.md)
     jacobian: str = "sparse"
 
     def __post_init__(self) -> None:
@@ -47,15 +50,9 @@ class PhysicsConfig:
             raise ValueError(
                 f"physics.control_hz={self.control_hz} must divide 1/timestep={1 / self.timestep:g} into whole substeps"
             )
-        for name, enum, value in (
-            ("integrator", mujoco.mjtIntegrator, self.integrator),
-            ("cone", mujoco.mjtCone, self.cone),
-            ("solver", mujoco.mjtSolver, self.solver),
-            ("jacobian", mujoco.mjtJacobian, self.jacobian),
-        ):
-            prefix = {"integrator": "mjINT_", "cone": "mjCONE_", "solver": "mjSOL_", "jacobian": "mjJAC_"}[name]
-            if not hasattr(enum, prefix + value.upper()):
-                raise ValueError(f"physics.{name}={value!r} is not a MuJoCo {name}")
+        for name, (enum, prefix) in _ENUM_SETTINGS.items():
+            if not hasattr(enum, prefix + getattr(self, name).upper()):
+                raise ValueError(f"physics.{name}={getattr(self, name)!r} is not a MuJoCo {name}")
         if self.impratio < 1:
             raise ValueError(f"physics.impratio must be >= 1, got {self.impratio}")
 
@@ -66,10 +63,8 @@ class PhysicsConfig:
 
     def apply(self, opt: mujoco.MjOption) -> None:
         opt.timestep = self.timestep
-        opt.integrator = getattr(mujoco.mjtIntegrator, "mjINT_" + self.integrator.upper())
-        opt.cone = getattr(mujoco.mjtCone, "mjCONE_" + self.cone.upper())
-        opt.solver = getattr(mujoco.mjtSolver, "mjSOL_" + self.solver.upper())
-        opt.jacobian = getattr(mujoco.mjtJacobian, "mjJAC_" + self.jacobian.upper())
+        for name, (enum, prefix) in _ENUM_SETTINGS.items():
+            setattr(opt, name, getattr(enum, prefix + getattr(self, name).upper()))
         opt.impratio = self.impratio
         opt.iterations = self.iterations
         opt.ls_iterations = self.ls_iterations

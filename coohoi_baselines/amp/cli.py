@@ -213,8 +213,9 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
     return 0
 
 
-def write_curves(out: Path, title: str) -> Path:
-    """``<out>/curves.png``: task, held and carry rewards and the success rate against frames."""
+def write_curves(out: Path, title: str, path: Path | None = None) -> Path:
+    """``path`` (default ``<out>/curves.png``): task, held and carry rewards and the success rate
+    against frames, from ``<out>/metrics.csv`` (``coohoi train`` at its end, ``coohoi plot``)."""
     from ..reproduce import plot_curves
 
-    return plot_curves({out.name: out}, out / "curves.png", title)
+    return plot_curves({out.name: out}, path or out / "curves.png", title)
