@@ -113,6 +113,11 @@ class CarryConfig:
     kick_height: float = 0.3
     kick_speed: float = 1.0
     termination_grace_steps: int = 2
+    # a training option, not SPEC §6: end the episode (reason "drop") when the object, once lifted
+    # by SPEC §6's measure (>= 1 s), is back on the floor away from its target (not near). Session
+    # 19: with SPEC's terms alone the 2-hour policy set the box down where it stood 1.5 s into every
+    # holding and lift start (standing by the box with the hands on it still pays 0.3 of r_G's 0.42)
+    drop_termination: bool = False
     observe_mass: bool = False
     # the paper's ablations (§4.3): no stand point (the walk reward leads to the nearest face and the
     # stand-point observation is 0), no dynamics observation (handle features describe the whole
@@ -182,7 +187,7 @@ class CarryConfig:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         for name in ("observe_mass", "use_stand_point", "whole_object_obs", "face_backward", "face_done_near",
-                     "shared_reward"):
+                     "shared_reward", "drop_termination"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("lift_height", "held_sharpness"):

@@ -16,7 +16,7 @@ import mujoco.batch
 import numpy as np
 
 from .terms import observations as obs_terms
-from .terms import fused_terms, stage_metrics
+from .terms import fused_terms, stage_metrics, terminations
 from .config import START_TYPES, CarryConfig, check_approach_scale, check_holding_target_scale, start_probabilities
 from .cpus import usable_cpu_count
 from .humanoid import NUM_DOF, action_map, standing_root_height
@@ -27,6 +27,8 @@ from .rotations import quat_from_yaw
 from .scene import build_scene
 from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
 from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-exported: core.REASONS, ...)
+
+_LIFTED = stage_metrics.STAGES.index("lifted")
 
 START_RETRIES = 3  # redraws of a start rejected for penetration before it becomes a default start
 MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start
@@ -318,7 +320,18 @@ class CarryCore:
         stage_metrics.update(self.stages, self._stage_limits, res.terminated & (res.reason == REASONS.index("fall")),
                              res.stand_distance, res.root_speed, res.grip_distance, res.bottom, res.distance,
                              res.success)
+        if self.cfg.drop_termination:
+            self._end_drops(res, failed)
         return res
+
+    def _end_drops(self, res: StepResult, failed: np.ndarray) -> None:
+        """``drop_termination``: end the episodes whose object, lifted for SPEC §6's second, is
+        down again away from its target (after the grace steps, as falls)."""
+        drop = terminations.dropped(self.stages.flags[:, _LIFTED], res.bottom >= self.cfg.lift_threshold,
+                                    self._xpos[:, self.idx.object_body], self.target_pos, self.cfg.near_radius)
+        drop &= ~res.terminated & ~failed & (self.steps >= self.cfg.termination_grace_steps)
+        res.terminated |= drop
+        res.reason[drop] = REASONS.index("drop")
 
     def dof_pos(self) -> np.ndarray:
         """(B, A, 28) every humanoid's joint angles now (a copy)."""

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-REASONS = ("", "fall", "kick", "physics")  # termination_reason codes: index into this tuple
+# termination_reason codes: index into this tuple ("drop": CarryConfig.drop_termination, off by default)
+REASONS = ("", "fall", "kick", "physics", "drop")
 TERM_NAMES = ("reward_walk", "reward_held", "reward_lift", "reward_carry", "reward_face",
               "reward_carry_speed")  # SPEC §9 info keys
 

@@ -23,6 +23,7 @@ from coohoi_envs.scene import PhysicsConfig
         ({"agent_distance": 3.0}, "agent_distance"),
         ({"num_agents": 7}, "num_agents"),
         ({"no_such_field": 1}, "no_such_field"),
+        ({"drop_termination": "yes"}, "drop_termination"),
     ],
 )
 def test_bad_config_raises_naming_field(kwargs, match):

@@ -9,7 +9,7 @@ import coohoi_envs  # noqa: F401
 from coohoi_envs.terms import reference_terms
 from coohoi_envs.terms import stage_metrics
 from coohoi_envs.config import START_TYPES, CarryConfig
-from coohoi_envs.core import CarryCore
+from coohoi_envs.core import REASONS, CarryCore
 from coohoi_envs.humanoid import action_map
 from coohoi_envs.terms.stage_metrics import STAGES, StageLimits, StageState, update
 
@@ -106,6 +106,41 @@ def test_env_lifted_by_a_teleported_box_and_not_by_a_resting_one():
     lifted = STAGES.index("lifted")
     assert res.bottom[0] > 0.15 and not flags[27][0, lifted] and flags[-1][0, lifted]
     assert not flags[-1][1:, lifted].any()  # the resting boxes
+
+
+@pytest.mark.parametrize("drop_termination", [True, False])
+def test_drop_termination_ends_a_lifted_box_set_down_away_from_its_target(drop_termination):
+    """World 0's box is held up for 35 steps (lifted by SPEC §6), then let fall: with
+    ``drop_termination`` its episode ends as "drop"; world 1's does the same over its target (near:
+    a put-down, not a drop), world 2's box never leaves the floor."""
+    core = CarryCore(CarryConfig(size_scale=(1.0, 1.0), mass=(3.0, 3.0), agent_distance=(2.0, 2.0),
+                                 target_distance=(3.0, 3.0), drop_termination=drop_termination), num_worlds=3, seed=0)
+    core.reset()
+    ix, o = core.idx, core.idx.object_qpos
+    rest = core.pool.rest_height[0] * core.scale
+    core.target_pos[1, :2] = core._qpos[1, o:o + 2]
+    hold, reasons = _hold_pose(core), []
+    for t in range(50):
+        if t < 35:
+            core._qpos[:2, o + 2] = rest[:2] + 0.2
+            core._qvel[:2, ix.object_qvel: ix.object_qvel + 6] = 0.0
+            core.batch.forward()
+        res = core.step(hold)
+        reasons.append([REASONS[r] for r in res.reason])
+        if res.terminated[0]:
+            break
+    assert core.stage_flags[1, STAGES.index("lifted")] and res.bottom[1] < 0.05
+    assert all(r[1] == r[2] == "" for r in reasons)
+    assert reasons[-1][0] == ("drop" if drop_termination else "") and res.terminated[0] == drop_termination
+    assert all(r[0] == "" for r in reasons[:-1])
+
+
+def test_dropped_is_down_again_away_from_the_target():
+    from coohoi_envs.terms.terminations import dropped
+
+    obj, far, over = np.zeros((3, 3)), np.full((3, 3), 2.0), np.zeros((3, 3))
+    assert dropped(np.array([True, True, False]), np.array([False, True, False]), obj, far).tolist() == [True, False, False]
+    assert not dropped(np.array([True]), np.array([False]), obj[:1], over[:1]).any()
 
 
 def test_env_reached_at_the_stand_point_and_gripped_with_hands_at_the_grip_points():

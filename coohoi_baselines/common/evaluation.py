@@ -47,7 +47,7 @@ class EpisodeStats:
 
     success: np.ndarray  # (E,) bool
     distance: np.ndarray  # (E,) m at the end
-    reason: np.ndarray  # (E,) int termination code (0 truncation/timeout, 1 fall, 2 kick, 3 physics)
+    reason: np.ndarray  # (E,) int termination code (0 truncation/timeout, 1 fall, 2 kick, 3 physics, 4 drop)
     stages: np.ndarray = None  # (E, 6) bool, SPEC §6 stages in stage_metrics.STAGES order
     start_type: np.ndarray = None  # (E,) int, codes into coohoi_envs.config.START_TYPES
 

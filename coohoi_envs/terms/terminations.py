@@ -18,6 +18,14 @@ def kicked(object_pos: np.ndarray, object_vel: np.ndarray, max_height: float = 0
     return (object_pos[..., 2] < max_height) & (np.linalg.norm(object_vel[..., :2], axis=-1) > min_speed)
 
 
+def dropped(was_lifted: np.ndarray, is_lifted: np.ndarray, object_pos: np.ndarray, target_pos: np.ndarray,
+            radius: float = 0.5) -> np.ndarray:
+    """The object had been lifted (``was_lifted``, e.g. SPEC §6's lifted stage) and is down again
+    (not ``is_lifted``) away from its target (not ``near`` it): set down in the wrong place."""
+    return (np.asarray(was_lifted, bool) & ~np.asarray(is_lifted, bool)
+            & ~near(object_pos, target_pos, radius))
+
+
 def distance_to_target(object_pos: np.ndarray, target_pos: np.ndarray) -> np.ndarray:
     """3-D distance of the object centre from its target centre, metres."""
     return np.linalg.norm(object_pos - target_pos, axis=-1)
