@@ -16,7 +16,7 @@ from .scene import MAX_AGENTS, PhysicsConfig
 
 INIT_MODES = ("default", "reference", "mixed")
 # how an episode started (SPEC §6 splits the stage metrics by it): codes of CarryCore.start_type
-START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift")  # codes: positions (append only)
+START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift", "walking")  # codes: positions (append only)
 HANDLE_MODES = ("random", "facing")  # which handle an episode uses (single agent)
 RENDER_MODES = (None, "rgb_array", "human")
 Range = tuple[float, float]
@@ -78,6 +78,10 @@ class CarryConfig:
     # Changeable between resets with CarryCore.set_start_mix (a curriculum).
     start_mix: Optional[Mapping[str, float]] = None
     reference_velocity_scale: float = 0.5  # reference starts: clip velocities × this (1 = the clip's)
+    # walking starts: a frame of one of these clips (forward walks, no object) at the default start's
+    # position and heading, at the clip's own velocity: the walk learnt from inside a stride, as the
+    # lift is from inside the lift (from a standing start no trained policy walked beyond ~1 m)
+    walking_clips: tuple = ("walk_forward_slow", "walk_forward")
     # holding starts: the target at this fraction of its drawn offset from the box (a carry curriculum
     # starts near the box and widens; 1 = the drawn distance). Changeable with set_holding_target_scale.
     holding_target_scale: float = 1.0
@@ -178,6 +182,10 @@ class CarryConfig:
         v = self.reference_velocity_scale
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ValueError(f"reference_velocity_scale must be a finite number >= 0, got {v!r}")
+        wc = self.walking_clips
+        if not isinstance(wc, (tuple, list)) or not wc or not all(isinstance(c, str) and c for c in wc):
+            raise ValueError(f"walking_clips={wc!r} must be a non-empty tuple of clip names")
+        object.__setattr__(self, "walking_clips", tuple(wc))
         check_holding_target_scale(self.holding_target_scale)
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",

@@ -328,3 +328,31 @@ def test_reference_velocity_scale_scales_the_clip_velocities():
         qvel.append(core._qvel.copy())
     assert np.abs(qvel[0]).max() > 0.3
     np.testing.assert_allclose(qvel[1], 0.5 * qvel[0], atol=1e-12)
+
+
+def test_walking_start_strides_towards_the_box_from_the_default_position():
+    """Walking starts: a forward-walk clip frame at the default start's position and heading, at the
+    clip's velocity, so the root already moves towards the stand point; the box rests."""
+    cfg = dict(PRESETS["easy_aligned"], agent_distance=(2.0, 2.0))
+    walk = CarryCore(CarryConfig(start_mix={"walking": 1.0}, **cfg), num_worlds=32, seed=3)
+    default = CarryCore(CarryConfig(start_mix={"default": 1.0}, **cfg), num_worlds=32, seed=3)
+    walk.reset()
+    default.reset()
+    assert np.all(walk.start_type == CODE["walking"])
+    r, v = walk.idx.root_qpos[0], walk.idx.root_qvel[0]
+    np.testing.assert_allclose(walk._qpos[:, r:r + 2], default._qpos[:, r:r + 2], atol=0.02)
+    res = walk.compute()
+    root_xy, _, _, _, stand = _geometry(walk)
+    to_stand = (stand - root_xy) / np.linalg.norm(stand - root_xy, axis=1, keepdims=True)
+    along = np.sum(walk._qvel[:, v:v + 2] * to_stand, axis=1)
+    assert np.all(along > 0.3), along  # walking clips move forward at 0.6-0.8 m/s
+    assert np.all(bottom_height(walk) < 0.01) and np.all(res.root_speed[:, 0] > 0.3)
+
+
+def test_walking_clips_must_be_object_free_clips_of_the_motion_set():
+    with pytest.raises(ValueError, match="'moonwalk'.* not in the motion set"):
+        CarryCore(CarryConfig(start_mix={"walking": 1.0}, walking_clips=("moonwalk",)), num_worlds=1)
+    with pytest.raises(ValueError, match="without an object"):
+        CarryCore(CarryConfig(start_mix={"walking": 1.0}, walking_clips=("carry_forward",)), num_worlds=1)
+    with pytest.raises(ValueError, match="walking_clips"):
+        CarryCore(CarryConfig(walking_clips=()), num_worlds=1)

@@ -1,6 +1,6 @@
 """Curriculum starts (docs/env.md "Task layouts and starts"): where an episode begins.
 
-Six start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
+Seven start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
 
 - ``default``: standing at rest at the drawn position and heading (SPEC §3);
 - ``reference``: a random motion-library frame (``reference_init``), velocities × ``reference_velocity_scale``;
@@ -12,7 +12,9 @@ Six start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix
   (hands squeezing, box bottom 0–0.7 m up), at rest — the lift's reverse curriculum between
   ``grip`` (box on the floor) and ``holding`` (box up);
 - ``holding``: a carry-clip frame with the box squeezed between the hands and lifted, at rest
-  (zero velocities: at the clip's walking speed, frozen PD targets drop the box) — the start of the carry.
+  (zero velocities: at the clip's walking speed, frozen PD targets drop the box) — the start of the carry;
+- ``walking``: at the default start's position and heading, mid-stride in a frame of one of
+  ``CarryConfig.walking_clips`` (forward walks) at the clip's velocity — the walk from inside it.
 
 Every builder returns a ``Start``: the humanoid state of its rows, PD targets at that pose, and the
 object velocity of the rows whose object it placed. The core writes them and redoes any start that
@@ -187,12 +189,33 @@ def check_mix_supported(core, probs: np.ndarray, mix) -> None:
         if core.A != 1:
             raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip and lift starts are single-agent")
         pre_grasp_frame(core.motions)  # raises if the motion set has no pick-up clip
+    if probs[START_TYPES.index("walking")] > 0:
+        walking_clip_mask(core.motions, core.cfg.walking_clips)  # raises naming a missing clip
 
 
 def _reference_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
     return reference_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows,
                            velocity_scale=core.cfg.reference_velocity_scale)
+
+
+def walking_clip_mask(library, names) -> np.ndarray:
+    """(C,) bool: the library's clips named in ``names`` (``CarryConfig.walking_clips``); each must
+    be there and carry no object."""
+    have = list(library.clip_names)
+    missing = [n for n in names if n not in have]
+    if missing:
+        raise ValueError(f"walking_clips {missing} not in the motion set (its clips: {have})")
+    mask = np.isin(np.asarray(have, dtype=object), list(names))
+    if (mask & library.clip_has_object).any():
+        raise ValueError(f"walking_clips {list(names)}: walking starts take clips without an object")
+    return mask
+
+
+def _walking_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
+    mask = walking_clip_mask(core.motions, core.cfg.walking_clips)
+    return reference_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows, clips=mask,
+                           velocity_scale=1.0)
 
 
 def _stand_point_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
@@ -226,7 +249,7 @@ def _nearer_target(core, d: EpisodeDraw, rows: np.ndarray, st: Start) -> Start:
 # default start is the draw itself
 START_BUILDERS = {START_TYPES.index(name): build for name, build in (
     ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows),
-    ("grip", _grip_rows), ("lift", _lift_rows))}
+    ("grip", _grip_rows), ("lift", _lift_rows), ("walking", _walking_rows))}
 
 LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box corner this high
 
@@ -243,4 +266,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "grip_frame", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
+           "clips_tagged", "grip_frame", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
