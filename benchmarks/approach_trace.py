@@ -3,9 +3,10 @@
 Deterministic actions of a policy (a shipped name or a policy file) from default starts on the
 policy's own env config, ``--worlds`` worlds stepped together for one episode each. Per world: the
 root's start distance to the stand point (SPEC §5's x_s), its closest approach before the episode
-ended, and whether it fell. Printed: the closest approach's median and the share within 0.3 m
-(SPEC §6's "reached" radius, without its 0.5 s below 0.2 m/s) and 0.5 m, by fifths of the start
-distance, and the live worlds' median distance every second. A walk that stops a fixed distance
+ended, whether it fell, and its root's median speed over its steps farther than 0.5 m from the
+stand point (is it walking there at all?). Printed: the closest approach's median and the share
+within 0.3 m (SPEC §6's "reached" radius, without its 0.5 s below 0.2 m/s) and 0.5 m, by fifths of
+the start distance, and the live worlds' median distance every second. A walk that stops a fixed distance
 short, whatever the start distance, shows as a flat closest-approach column.
 
     python benchmarks/approach_trace.py [--policy carry_easy] [--worlds 64] [--seed 5000]
@@ -49,7 +50,7 @@ def main(argv=None) -> int:
     W = args.worlds
     start = res.stand_distance[:, 0].copy()
     best, done, fell = start.copy(), np.zeros(W, bool), np.zeros(W, bool)
-    per_second = []
+    per_second, speeds = [], [[] for _ in range(W)]  # root speed of each world's steps beyond 0.5 m
     for t in range(cfg.max_episode_steps):
         with torch.no_grad():
             actions = pol(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
@@ -57,22 +58,25 @@ def main(argv=None) -> int:
         live = ~done
         best = np.where(live, np.minimum(best, res.stand_distance[:, 0]), best)
         fell |= live & (res.reason == REASONS.index("fall"))
+        for w in np.flatnonzero(live & (res.stand_distance[:, 0] > 0.5)):
+            speeds[w].append(res.root_speed[w, 0])
         done |= live & (res.terminated | res.truncated)
         if (t + 1) % 30 == 0 and (~done).any():
             per_second.append(f"{(t + 1) // 30} s {np.median(res.stand_distance[~done, 0]):.2f}")
     print(f"# {args.policy}: {W} default starts (seed {args.seed}), deterministic, its env config")
     print("| start distance to the stand point m | worlds | closest approach, median m | within 0.3 m % | "
-          "within 0.5 m % | fell % |")
-    print("|---|---|---|---|---|---|")
+          "within 0.5 m % | fell % | root speed beyond 0.5 m, median m/s |")
+    print("|---|---|---|---|---|---|---|")
+    far_speed = lambda m: np.nanmedian(np.concatenate([speeds[w] for w in np.flatnonzero(m)] + [[np.nan]]))  # noqa: E731
     edges = np.quantile(start, np.linspace(0, 1, 6))
     fifth = np.clip(np.searchsorted(edges, start, side="right") - 1, 0, 4)  # the largest start lands in the last
     for k in range(5):
         m = fifth == k
         print(f"| {edges[k]:.2f}–{edges[k + 1]:.2f} | {m.sum()} | {np.median(best[m]):.2f} | "
               f"{100 * np.mean(best[m] <= REACHED_RADIUS):.0f} | {100 * np.mean(best[m] <= 0.5):.0f} | "
-              f"{100 * np.mean(fell[m]):.0f} |")
+              f"{100 * np.mean(fell[m]):.0f} | {far_speed(m):.2f} |")
     print(f"| all | {W} | {np.median(best):.2f} | {100 * np.mean(best <= REACHED_RADIUS):.0f} | "
-          f"{100 * np.mean(best <= 0.5):.0f} | {100 * np.mean(fell):.0f} |")
+          f"{100 * np.mean(best <= 0.5):.0f} | {100 * np.mean(fell):.0f} | {far_speed(np.ones(W, bool)):.2f} |")
     print("live worlds' median distance to the stand point: " + ", ".join(per_second))
     return 0
 
