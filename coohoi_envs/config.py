@@ -255,6 +255,16 @@ def check_holding_target_scale(scale: Any) -> float:
     return _check_fraction("holding_target_scale", scale)
 
 
+# config fields that shape training only, with the value SPEC's env has: evaluation and exported
+# policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
+TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False}
+
+
+def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the training-only fields at SPEC's values (dropped: they are the defaults)."""
+    return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_FIELDS}
+
+
 def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it (below 1 single-agent only)."""
     scale = _check_fraction("approach_scale", scale)

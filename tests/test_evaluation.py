@@ -238,3 +238,12 @@ def test_noise_free_core_is_exactly_its_twin():
     core.reset()
     s, m, other = measured_noise(core)
     assert s == 0.0 and m == 0.0 and other == 0.0
+
+
+def test_evaluation_runs_on_specs_env_whatever_the_training_only_fields():
+    """A run trained with drop_termination is evaluated (and exported) without it: SPEC §6's env."""
+    from coohoi_envs.config import TRAINING_ONLY_FIELDS, CarryConfig, evaluation_kwargs
+
+    kw = evaluation_kwargs({"max_episode_steps": 9, "drop_termination": True})
+    assert kw == {"max_episode_steps": 9}
+    assert all(getattr(CarryConfig(**kw), k) == v for k, v in TRAINING_ONLY_FIELDS.items())

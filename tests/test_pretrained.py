@@ -87,7 +87,8 @@ def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
     from coohoi_envs.cli import main
 
     run = tmp_path / "run"
-    line = ["train", "amp", "--preset", "tiny", "--out", str(run), "--no-progress", "--env-set", "max_episode_steps=6"]
+    line = ["train", "amp", "--preset", "tiny", "--out", str(run), "--no-progress", "--env-set", "max_episode_steps=6",
+            "drop_termination=True"]
     assert main(line) == 0
     assert (run / "command.txt").read_text().strip() == "coohoi " + " ".join(line)
     table = tmp_path / "eval.md"
@@ -98,6 +99,7 @@ def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
     pol = pretrained.load(out)
     card = pol.card
     assert pol.name == "mine" and pol.env_kwargs["max_episode_steps"] == 6
+    assert "drop_termination" not in pol.env_kwargs  # a training-only field: the file keeps SPEC's env
     assert card["command"] == "coohoi " + " ".join(line) and card["frames"] == 4 * 8 * 3
     assert card["wall_minutes"] > 0 and card["evaluation"] == {"eval": table.read_text()}
     assert card["notes"] == "learns nothing"

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
+from coohoi_envs.config import evaluation_kwargs
 from coohoi_envs.humanoid import NUM_DOF
 
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
@@ -76,7 +77,7 @@ def evaluate_actor(actor: Any, env_id: str, env_kwargs: dict, stem: Path, episod
     (``reference=False``: without the reference controllers' rows; ``stochastic``: sampled actions,
     rows marked so — the issue's targets are for deterministic ones)."""
     device = resolve_device(device)
-    kwargs = dict(env_kwargs)
+    kwargs = evaluation_kwargs(env_kwargs)  # the task as SPEC's env poses it: no training-only terminations
     kwargs["init"] = "default"  # evaluate from standing starts, not motion-clip states (override: --env-set)
     kwargs.update(env_overrides or {})
     kwargs.pop("obs_noise_std", None)

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Optional
 
 from coohoi_envs.cli import UsageError, user_input
+from coohoi_envs.config import evaluation_kwargs
 
 from . import HERE, export
 
@@ -68,7 +69,7 @@ def cmd_export(args: argparse.Namespace) -> int:
             "iterations": int(ckpt["iteration"]), "wall_minutes": training_minutes(run_dir),
             "env_id": cfg["env_id"], "evaluation": evaluation, "notes": args.notes or ""}
     out = Path(args.out) if args.out else HERE / f"{args.name}.pt"
-    export(ckpt, out, args.name, cfg["env_kwargs"], card)
+    export(ckpt, out, args.name, evaluation_kwargs(cfg["env_kwargs"]), card)  # the config it is evaluated on
     print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB): {card['frames']} frames, "
           f"{card['wall_minutes'] or float('nan'):.0f} min, {len(evaluation)} evaluation table(s)")
     return 0
