@@ -111,7 +111,7 @@ def test_train_records_its_command_and_export_writes_a_card(tmp_path, capsys):
     assert "RUN " in err and "no checkpoint there" in err and "--eval" in err and "Traceback" not in err
 
 
-@pytest.mark.parametrize("name", ["carry_easy", "carry_easy_s9"])
+@pytest.mark.parametrize("name", ["carry_easy", "carry_easy_s9", "carry_hold"])
 def test_the_shipped_policy_loads_and_runs_on_its_own_config(name):
     """The package's policy files: weights_only loadable, (B, 298) → (B, 28) in [-1, 1], their
     env_kwargs build the env, and their cards say how they were made and how they did."""
