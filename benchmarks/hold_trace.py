@@ -3,7 +3,7 @@
 SPEC §6's "lifted" stage is sticky: a policy that holds the box up for 1 s and then sets it down
 where it stands scores as one that carries it. This diagnostic follows the box instead. For each
 start type (default: holding, lift and grip starts), ``--worlds`` worlds of the policy's own env
-config (the SPEC env: ``drop_termination`` off) step one episode each under deterministic actions.
+config (SPEC's env: ``evaluation_kwargs``, training-only fields such as ``drop_termination`` off) step one episode each under deterministic actions.
 Printed per start type, at each whole second: the share of worlds whose box is lifted now (SPEC §5's
 b >= 0.05 m; a world whose episode ended counts as not lifted), the live worlds' median root height,
 and at the end the shares that fell, that were lifted for SPEC's 1 s, and that set the box down
@@ -24,7 +24,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from coohoi_baselines import pretrained  # noqa: E402
-from coohoi_envs.config import START_TYPES, CarryConfig  # noqa: E402
+from coohoi_envs.config import START_TYPES, CarryConfig, evaluation_kwargs  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 from coohoi_envs.terms.terminations import dropped  # noqa: E402
@@ -32,8 +32,7 @@ from coohoi_envs.terms.terminations import dropped  # noqa: E402
 
 def trace(policy, start: str, worlds: int, seconds: int, seed: int) -> dict:
     """One episode per world from ``start`` starts; the box's course (see the module docstring)."""
-    env = {k: v for k, v in policy.env_kwargs.items() if k != "drop_termination"}
-    cfg = CarryConfig(**dict(env, start_mix={start: 1.0}))
+    cfg = CarryConfig(**dict(evaluation_kwargs(policy.env_kwargs), start_mix={start: 1.0}))
     core = CarryCore(cfg, num_worlds=worlds, seed=seed)
     core.reset()
     res = core.compute(rewards=False)
