@@ -83,6 +83,11 @@ class CarryCore:
         self._mocap_pos, self._mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
         self._xpos, self._xquat, self._sensor = b.bind("xpos"), b.bind("xquat"), b.bind("sensordata")
         self._xmat = b.bind("xmat")
+        # MuJoCo's reset state (mj_resetData's integration state): an episode start writes it into
+        # its worlds' rows, one numpy copy, where Batch.reset is one more call into the physics'
+        # thread pool per step with resets (faulted worlds still get MuJoCo's whole reset, in step)
+        b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._reset_state = b.state[0].copy()
         self._amap = action_map()
         self._root_z = standing_root_height()
 
@@ -210,7 +215,7 @@ class CarryCore:
             rows = np.flatnonzero(types == code)
             if rows.size:
                 starts.append((code, build(self, d, rows)))
-        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self.batch.state[ids] = self._reset_state
         self._object_params.write(ids, variant, d.scale, d.mass)
         self.variant[ids] = variant
         self.scale[ids], self.mass[ids], self.handle[ids] = d.scale, d.mass, d.handle
@@ -244,7 +249,9 @@ class CarryCore:
         self._ctrl[ids] = ctrl
         self._mocap_pos[ids, ix.target_mocap] = d.target_pos
         self._mocap_quat[ids, ix.target_mocap] = d.target_quat
-        self.batch.forward(ids)
+        # positions and velocities (observations, contact sensors): the next step computes the
+        # accelerations from its own controls, so mj_forward's would be discarded (same trajectory)
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
         self._warnings[ids] = self._warning_totals()[ids]
         self.stages.reset(ids, np.linalg.norm(self._xpos[ids, ix.object_body] - self.target_pos[ids], axis=1))
         bad = [st.rows[self._rejected_starts(code, ids[st.rows])] for code, st in starts]
@@ -311,8 +318,10 @@ class CarryCore:
         failed |= ~np.isfinite(self._qpos).all(axis=1) | ~np.isfinite(self._qvel).all(axis=1)
         self._warnings = totals
         self.steps += 1
-        if failed.any():
-            self.reset(np.flatnonzero(failed))
+        if failed.any():  # MuJoCo's whole reset first: a fault may leave more than the state amiss
+            bad = np.flatnonzero(failed)
+            self.batch.reset(bad, stage=mujoco.mjtStage.mjSTAGE_NONE)
+            self.reset(bad)
         res = self.compute()
         res.truncated |= failed
         res.reason[failed] = REASONS.index("physics")

@@ -94,3 +94,31 @@ def test_sparse_jacobian_is_the_default_and_steps_like_dense():
         out[jac] = d.qpos.copy()
     assert PhysicsConfig().jacobian == "sparse"
     np.testing.assert_allclose(out["sparse"], out["dense"], atol=1e-8)
+
+
+def test_an_episode_start_is_mujocos_reset_state_and_the_same_trajectory():
+    # CarryCore.reset writes MuJoCo's reset state into the rows (no Batch.reset) and computes
+    # positions and velocities only: a world restarted after stepping (warm start, time and
+    # controls all left over) must continue exactly as if MuJoCo had reset it
+    import mujoco
+
+    cfg = CarryConfig(start_mix={"default": 0.5, "holding": 0.5})
+    a = CarryCore(cfg, num_worlds=4, seed=3)
+    b = CarryCore(cfg, num_worlds=4, seed=3)
+    a.reset()
+    b.reset()
+    act = np.random.default_rng(2).uniform(-1, 1, (30, 4, 1, 28))
+    for t in range(10):
+        a.step(act[t])
+        b.step(act[t])
+    assert np.abs(a.batch.bind("qacc_warmstart")).max() > 0  # there is something to clear
+    ids = np.array([0, 2])
+    b.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)  # MuJoCo's own reset first, in b only
+    a.reset(ids)
+    b.reset(ids)
+    np.testing.assert_array_equal(a.batch.state, b.batch.state)
+    assert np.all(a.batch.bind("time")[ids] == 0) and np.all(a.batch.bind("qacc_warmstart")[ids] == 0)
+    for t in range(10, 30):
+        ra, rb = a.step(act[t]), b.step(act[t])
+        np.testing.assert_array_equal(ra.obs, rb.obs)
+        np.testing.assert_array_equal(ra.reward, rb.reward)
