@@ -3,9 +3,11 @@
 For each N: steps/s of ``gymnasium.make_vec("CooHOI-Carry-v0", num_envs=N)`` with random
 actions, the time spent inside ``Batch.step`` during that same run (same states), and a raw
 ``mujoco.batch.Batch`` of the same model, substeps and threads stepping from the same reset
-with the same controls. Prints env-cost / physics-cost.
+with the same controls. Prints env-cost / physics-cost. With ``--rounds R`` the raw and env
+measurements alternate R times (each round a fresh env and batch from the same reset), and the
+ratios are of their total seconds: on this shared VM one pair swung 1.12-1.34 within minutes.
 
-    python benchmarks/env_throughput.py [--sizes 1 16 64 256] [--steps 300] [--nthread 2]
+    python benchmarks/env_throughput.py [--sizes 1 16 64 256] [--steps 300] [--nthread 2] [--rounds 3]
 """
 
 from __future__ import annotations
@@ -93,6 +95,20 @@ def bench(n: int, steps: int, nthread: int, policy: str = "random", seed: int = 
     }
 
 
+def bench_rounds(n: int, steps: int, nthread: int, policy: str, rounds: int) -> dict:
+    """``bench`` ``rounds`` times, raw and env alternating; ratios of total seconds, and their spread."""
+    rs = [bench(n, steps, nthread, policy) for _ in range(rounds)]
+    env_s = sum(n * steps / r["env_sps"] for r in rs)
+    raw_s = sum(n * steps / r["raw_sps"] for r in rs)
+    phys_s = sum(n * steps / r["env_sps"] / r["ratio_inrun"] for r in rs)
+    ms = {k: float(np.mean([r["ms"][k] for r in rs])) for k in rs[0]["ms"]}
+    return {"N": n, "resets_per_step": float(np.mean([r["resets_per_step"] for r in rs])),
+            "env_sps": rounds * n * steps / env_s, "raw_sps": rounds * n * steps / raw_s,
+            "ratio_raw": env_s / raw_s, "ratio_inrun": env_s / phys_s, "ms": ms,
+            "ms_total": float(np.mean([r["ms_total"] for r in rs])),
+            "spread": (min(r["ratio_raw"] for r in rs), max(r["ratio_raw"] for r in rs))}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
@@ -100,18 +116,22 @@ def main() -> None:
     ap.add_argument("--nthread", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--policy", choices=("random", "stand"), default="random",
                     help="random actions (the issue's measure; frequent falls and resets) or the standing pose")
+    ap.add_argument("--rounds", type=int, default=3, help="raw/env pairs per size, alternating (>= 1)")
     args = ap.parse_args()
+    if args.rounds < 1:
+        ap.error(f"--rounds {args.rounds} must be >= 1")
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}, "
-          f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each), {args.policy} actions")
+          f"nthread={args.nthread}, {args.steps} control steps (4 substeps of 1/120 s each), {args.policy} actions, "
+          f"{args.rounds} alternating raw/env rounds")
     print(f"{'N':>5} {'env steps/s':>12} {'raw Batch steps/s':>18} {'env/raw':>8} {'env/physics-in-run':>19}"
-          f"   ms per step: total = physics + compute + reset (of which MuJoCo) + other; resets/step")
+          f"   ms per step: total = physics + compute + reset (of which MuJoCo) + other; resets/step; env/raw by round")
     for n in args.sizes:
-        r = bench(n, args.steps, args.nthread, args.policy)
+        r = bench_rounds(n, args.steps, args.nthread, args.policy, args.rounds)
         m = r["ms"]
         other = r["ms_total"] - m["physics"] - m["compute"] - m["reset"]
         print(f"{r['N']:>5} {r['env_sps']:>12.0f} {r['raw_sps']:>18.0f} {r['ratio_raw']:>8.2f} {r['ratio_inrun']:>19.2f}"
               f"   {r['ms_total']:.2f} = {m['physics']:.2f} + {m['compute']:.2f} + {m['reset']:.2f} "
-              f"({m['reset_mujoco']:.2f}) + {other:.2f}; {r['resets_per_step']:.2f}")
+              f"({m['reset_mujoco']:.2f}) + {other:.2f}; {r['resets_per_step']:.2f}; {r['spread'][0]:.2f}-{r['spread'][1]:.2f}")
 
 
 if __name__ == "__main__":
