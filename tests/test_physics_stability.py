@@ -105,6 +105,9 @@ def test_an_episode_start_is_mujocos_reset_state_and_the_same_trajectory():
     cfg = CarryConfig(start_mix={"default": 0.5, "holding": 0.5})
     a = CarryCore(cfg, num_worlds=4, seed=3)
     b = CarryCore(cfg, num_worlds=4, seed=3)
+    # b's starts run MuJoCo's whole mj_forward (the acceleration stage too), as before the change
+    forward = b.batch.forward
+    b.batch.forward = lambda ids=None, stage=None: forward(ids)
     a.reset()
     b.reset()
     act = np.random.default_rng(2).uniform(-1, 1, (30, 4, 1, 28))
