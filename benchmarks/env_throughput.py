@@ -100,7 +100,7 @@ def bench_rounds(n: int, steps: int, nthread: int, policy: str, rounds: int) -> 
     rs = [bench(n, steps, nthread, policy) for _ in range(rounds)]
     env_s = sum(n * steps / r["env_sps"] for r in rs)
     raw_s = sum(n * steps / r["raw_sps"] for r in rs)
-    phys_s = sum(n * steps / r["env_sps"] / r["ratio_inrun"] for r in rs)
+    phys_s = sum(r["ms"]["physics"] * steps / 1e3 for r in rs)  # inside Batch.step, the env's own states
     ms = {k: float(np.mean([r["ms"][k] for r in rs])) for k in rs[0]["ms"]}
     return {"N": n, "resets_per_step": float(np.mean([r["resets_per_step"] for r in rs])),
             "env_sps": rounds * n * steps / env_s, "raw_sps": rounds * n * steps / raw_s,

@@ -3,7 +3,8 @@
 SPEC §6's "lifted" stage is sticky: a policy that holds the box up for 1 s and then sets it down
 where it stands scores as one that carries it. This diagnostic follows the box instead. For each
 start type (default: holding, lift and grip starts), ``--worlds`` worlds of the policy's own env
-config (SPEC's env: ``evaluation_kwargs``, training-only fields such as ``drop_termination`` off) step one episode each under deterministic actions.
+config (SPEC's env: ``evaluation_kwargs``, training-only fields such as ``drop_termination`` off)
+step one episode each under deterministic actions.
 Printed per start type, at each whole second: the share of worlds whose box is lifted now (SPEC §5's
 b >= 0.05 m; a world whose episode ended counts as not lifted), the live worlds' median root height,
 and at the end the shares that fell, that were lifted for SPEC's 1 s, and that set the box down
