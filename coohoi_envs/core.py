@@ -26,6 +26,7 @@ from .starts.resets import EpisodeDraw, bring_closer, sample_episode
 from .rotations import quat_from_yaw
 from .scene import build_scene
 from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
+from .starts import world_writes
 from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-exported: core.REASONS, ...)
 
 _LIFTED = stage_metrics.STAGES.index("lifted")
@@ -121,6 +122,21 @@ class CarryCore:
         self._bbox_center = np.stack([a.bbox_center for a in self.pool.assets])  # (variants, 3), object frame
         self._grip = np.zeros((B, A, 2, 3))  # each agent's grip points, object frame, scaled
         self._bbox_c, self._bbox_e = np.zeros((B, 3)), np.ones((B, 3))  # each world's bounding box, scaled
+        # the compiled start writes' bundles (starts/world_writes.py)
+        self._pose_layout = world_writes.PoseLayout(
+            qpos0=self.scene.qpos0.astype(np.float64), root_qpos=np.asarray(ix.root_qpos, dtype=np.int64),
+            root_z=float(self._root_z), object_qpos=int(ix.object_qpos), object_qvel=int(ix.object_qvel),
+            target_mocap=int(ix.target_mocap))
+        self._sim_rows = world_writes.SimRows(qpos=self._qpos, qvel=self._qvel, ctrl=self._ctrl,
+                                              mocap_pos=self._mocap_pos, mocap_quat=self._mocap_quat)
+        pool = self.pool
+        self._handle_source = world_writes.HandleSource(
+            handle_center=pool.handle_center, handle_half=pool.handle_half, handle_mat=pool.handle_mat,
+            grip_points=pool.grip_points, bbox_center=self._bbox_center, half_extents=pool.half_extents)
+        self._handle_cache = world_writes.HandleCache(
+            variant=self.variant, handle=self.handle, scale=self.scale, h_center=self._h_center, h_half=self._h_half,
+            h_mat=self._h_mat, o_center=self._o_center, o_half=self._o_half, grip=self._grip, bbox_c=self._bbox_c,
+            bbox_e=self._bbox_e)
         self._sim = fused_terms.SimState(xpos=self._xpos, xmat=self._xmat, xquat=self._xquat, sensor=self._sensor,
                                          qpos=self._qpos, qvel=self._qvel)
         self._sim_index = fused_terms.SimIndex(
@@ -211,10 +227,10 @@ class CarryCore:
             types = self._start_types(n) if reference else np.zeros(n, dtype=np.int8)
         bring_closer(d, np.flatnonzero(types == START_TYPES.index("default")), self.asset, self.approach_scale)
         starts = []  # (code, Start) of the worlds not starting by default
+        present = np.bincount(types, minlength=len(START_TYPES))  # one pass, not one per start type
         for code, build in self._START_BUILDERS.items():
-            rows = np.flatnonzero(types == code)
-            if rows.size:
-                starts.append((code, build(self, d, rows)))
+            if present[code]:
+                starts.append((code, build(self, d, np.flatnonzero(types == code))))
         self.batch.state[ids] = self._reset_state
         self._object_params.write(ids, variant, d.scale, d.mass)
         self.variant[ids] = variant
@@ -225,30 +241,22 @@ class CarryCore:
         self.start_type[ids] = types
 
         ix = self.idx
-        qpos = np.tile(self.scene.qpos0, (n, 1))
-        qvel = np.zeros((n, self.model.nv))
-        ctrl = np.zeros((n, self.model.nu))
-        for a in range(self.A):
-            r = ix.root_qpos[a]
-            qpos[:, r : r + 2] = d.agent_pos[:, a]
-            qpos[:, r + 2] = self._root_z
-            qpos[:, r + 3 : r + 7] = quat_from_yaw(d.agent_yaw[:, a])
-        o, ov = ix.object_qpos, ix.object_qvel
-        qpos[:, o : o + 3], qpos[:, o + 3 : o + 7] = d.object_pos, d.object_quat
+        pose = world_writes.StartPose(agent_pos=d.agent_pos, agent_quat=quat_from_yaw(d.agent_yaw),
+                                      object_pos=d.object_pos, object_quat=d.object_quat, target_pos=d.target_pos,
+                                      target_quat=d.target_quat)
+        world_writes.place_worlds(ids, self._pose_layout, pose, self._sim_rows)
         for _, st in starts:  # clip frames: pose, velocity, and PD targets at that pose
+            w = ids[st.rows]
             for a in range(self.A):
                 r, v = ix.root_qpos[a], ix.root_qvel[a]
-                qpos[st.rows, r : r + 7] = st.qpos[:, a, :7]
-                qpos[st.rows[:, None], ix.dof_qpos[a]] = st.qpos[:, a, 7:]
-                qvel[st.rows, v : v + 6] = st.qvel[:, a, :6]
-                qvel[st.rows[:, None], ix.dof_qvel[a]] = st.qvel[:, a, 6:]
-                ctrl[st.rows[:, None], ix.ctrl[a]] = st.qpos[:, a, 7:]
+                self._qpos[w, r : r + 7] = st.qpos[:, a, :7]
+                self._qpos[w[:, None], ix.dof_qpos[a]] = st.qpos[:, a, 7:]
+                self._qvel[w, v : v + 6] = st.qvel[:, a, :6]
+                self._qvel[w[:, None], ix.dof_qvel[a]] = st.qvel[:, a, 6:]
+                self._ctrl[w[:, None], ix.ctrl[a]] = st.qpos[:, a, 7:]
             if st.object_rows.size:
-                qvel[st.rows[st.object_rows], ov : ov + 6] = st.object_qvel
-        self._qpos[ids], self._qvel[ids] = qpos, qvel
-        self._ctrl[ids] = ctrl
-        self._mocap_pos[ids, ix.target_mocap] = d.target_pos
-        self._mocap_quat[ids, ix.target_mocap] = d.target_quat
+                ov = ix.object_qvel
+                self._qvel[w[st.object_rows], ov : ov + 6] = st.object_qvel
         # positions and velocities (observations, contact sensors): the next step computes the
         # accelerations from its own controls, so mj_forward's would be discarded (same trajectory)
         self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
@@ -278,18 +286,13 @@ class CarryCore:
 
     def _cache_handles(self, ids: np.ndarray) -> None:
         """Per-episode handle boxes (object frame, scaled) and their world geometry at the target."""
-        pool, v, h, sc = self.pool, self.variant[ids][:, None], self.handle[ids], self.scale[ids][:, None, None]
-        center, half, hmat = pool.handle_center[v, h] * sc, pool.handle_half[v, h] * sc, pool.handle_mat[v, h]
-        self._h_center[ids], self._h_half[ids], self._h_mat[ids] = center, half, hmat
+        world_writes.cache_handles(np.asarray(ids, dtype=np.int64), self._handle_source, self._handle_cache)
         if self.cfg.whole_object_obs:  # the observed "handle box" is the object's whole bounding box
-            bbox_c = self._bbox_center[v] * sc
-            bbox_e = pool.half_extents[v] * sc
-            center, half = np.broadcast_to(bbox_c, center.shape), np.abs(np.swapaxes(hmat, -1, -2)) @ bbox_e[..., None]
-            half = half[..., 0]
-        self._o_center[ids], self._o_half[ids] = center, half
-        self._grip[ids] = pool.grip_points[v, h] * sc[..., None]
-        self._bbox_c[ids] = self._bbox_center[v[:, 0]] * sc[:, 0]
-        self._bbox_e[ids] = pool.half_extents[v[:, 0]] * sc[:, 0]
+            pool, v, sc = self.pool, self.variant[ids][:, None], self.scale[ids][:, None, None]
+            hmat = self._h_mat[ids]
+            bbox_c, bbox_e = self._bbox_center[v] * sc, pool.half_extents[v] * sc
+            half = np.abs(np.swapaxes(hmat, -1, -2)) @ bbox_e[..., None]
+            self._o_center[ids], self._o_half[ids] = np.broadcast_to(bbox_c, hmat.shape[:-1]), half[..., 0]
 
     # ------------------------------------------------------------------ stepping
     def check_actions(self, actions: np.ndarray) -> np.ndarray:

@@ -131,7 +131,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
         obs = res.obs[:, 0]
         if done.any():
             ids = np.flatnonzero(done)
-            infos["final_obs"] = np.where(done[:, None], obs, 0.0).astype(np.float32)
+            infos["final_obs"] = np.where(done[:, None], obs, np.float32(0.0))  # float32, one pass
             infos["_final_obs"] = done
             infos["final_info"] = self._infos(res)
             infos["_final_info"] = done

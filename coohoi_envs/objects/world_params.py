@@ -19,11 +19,13 @@ follows a centre of mass the object moves) falls back to ``set_const`` per reset
 
 from __future__ import annotations
 
+from collections import namedtuple
 from typing import Optional
 
 import mujoco
 import mujoco.batch
 import numpy as np
+from numba import njit
 
 from .pool import GEOM_FIELDS, ObjectPool
 
@@ -32,6 +34,20 @@ UNSCALED_GEOM_FIELDS = ("geom_quat",)  # per-world geometry fields that a unifor
 DERIVED_FIELDS = ("body_subtreemass", "body_invweight0", "dof_invweight0", "dof_M0", "dof_length", "bvh_aabb")
 # camera/light modes whose constants read a subtree's centre of mass: of their own body, of their target
 _COM_MODES = (int(mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM), int(mujoco.mjtCamLight.mjCAMLIGHT_TARGETBODYCOM))
+BODY_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat")  # the object body's, per world
+
+# The compiled writer's inputs, in three named bundles unpacked in field order (checked on import,
+# as fused_terms' kernel): a reset of one or two worlds was ≈ 20 numpy fancy-index writes here,
+# ≈ 0.16 ms of each random-action env step on 64 worlds (docs/benchmarks.md, issue 15).
+Layout = namedtuple("Layout", "geoms body dofs nodes geom_scaled")
+"""Where the object sits in the model: its geoms then the target marker's (2G,), body, free-joint
+dofs (6,), bounding-volume nodes, and which GEOM_FIELDS scale with the object."""
+PoolRows = namedtuple("PoolRows", "geom inertia_per_kg ipos iquat subtree_rest invweight dof_invweight dof_M0 "
+                                  "dof_length bvh")
+"""Per variant (K, ...): GEOM_FIELDS as (K, G, C) arrays, inertia per kg, centre of mass and axes,
+and the derived constants' bases at m = s = 1 (``_measure_bases``)."""
+WorldFields = namedtuple("WorldFields", "geom " + " ".join(BODY_FIELDS) + " " + " ".join(DERIVED_FIELDS))
+"""The batch's per-world model fields (B, ...) the writer fills: GEOM_FIELDS as (B, ngeom, C)."""
 
 
 def scaling_laws_apply(model: mujoco.MjModel, body: int) -> Optional[str]:
@@ -62,27 +78,37 @@ class ObjectWorldParams:
                  geoms: np.ndarray) -> None:
         self.batch, self.pool, self.body, self.geoms = batch, pool, int(body), np.asarray(geoms)
         self._geom = {f: batch.expand(f) for f in GEOM_FIELDS}
-        self._body = {f: batch.expand(f) for f in ("body_mass", "body_inertia", "body_ipos", "body_iquat")}
+        self._body = {f: batch.expand(f) for f in BODY_FIELDS}
         self.fallback = scaling_laws_apply(model, self.body)  # why set_const runs per reset, or None
         dof = int(model.jnt_dofadr[model.body_jntadr[self.body]])
         self._dofs = np.arange(dof, dof + 6)
         adr, num = int(model.body_bvhadr[self.body]), int(model.body_bvhnum[self.body])
         self._nodes = np.arange(adr, adr + max(num, 0)) if adr >= 0 else np.zeros(0, dtype=np.int64)
+        self._layout = Layout(geoms=self.geoms.astype(np.int64), body=self.body, dofs=self._dofs.astype(np.int64),
+                              nodes=self._nodes.astype(np.int64),
+                              geom_scaled=np.array([f not in UNSCALED_GEOM_FIELDS for f in GEOM_FIELDS]))
+        # the kernel takes every geometry field as (worlds or variants, geoms, components)
+        geom_src = tuple(_three_d(pool.geom[f]) for f in GEOM_FIELDS)
+        geom_dst = tuple(_three_d(self._geom[f]) for f in GEOM_FIELDS)
+        # before the bases are measured (and with the set_const fallback) the derived fields are
+        # neither read nor written: zero-sized stand-ins keep the kernel's types
+        self._src = PoolRows(geom_src, pool.inertia_per_kg, pool.ipos, pool.iquat, np.zeros(0), np.zeros((0, 2)),
+                             np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 0, 6)))
+        self._dst = WorldFields(geom_dst, *(self._body[f] for f in BODY_FIELDS), np.zeros((0, 0)),
+                                np.zeros((0, 0, 2)), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+                                np.zeros((0, 0, 6)))
         if self.fallback is None:
             self._derived = {f: batch.expand(f) for f in DERIVED_FIELDS}
             self._base = self._measure_bases()
+            b = self._base
+            self._src = self._src._replace(subtree_rest=b["subtree_rest"], invweight=b["invweight"],
+                                           dof_invweight=b["dof_invweight"], dof_M0=b["dof_M0"],
+                                           dof_length=b["dof_length"], bvh=b["bvh"])
+            self._dst = self._dst._replace(**{f: self._derived[f] for f in DERIVED_FIELDS})
 
     def _write_primary(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
-        pool, g, b = self.pool, self.geoms, self.body
-        for f in GEOM_FIELDS:
-            base = pool.geom[f][variant]  # (n, G, ...)
-            if f not in UNSCALED_GEOM_FIELDS:
-                base = base * scale.reshape((-1,) + (1,) * (base.ndim - 1))
-            self._geom[f][ids[:, None], g] = np.concatenate((base, base), axis=1)  # object, target marker
-        self._body["body_mass"][ids, b] = mass
-        self._body["body_inertia"][ids, b] = pool.inertia_per_kg[variant] * (mass * scale**2)[:, None]
-        self._body["body_ipos"][ids, b] = pool.ipos[variant] * scale[:, None]
-        self._body["body_iquat"][ids, b] = pool.iquat[variant]
+        """The variant's geometry and inertia at ``scale`` and ``mass``, without the derived constants."""
+        _write_worlds(ids, variant, scale, mass, False, *self._layout, *self._src, *self._dst)
 
     def _measure_bases(self) -> dict[str, np.ndarray]:
         """Each variant's derived constants at m = s = 1, computed by MuJoCo in world 0 (which the
@@ -112,29 +138,71 @@ class ObjectWorldParams:
 
     def write(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
         """Worlds ``ids`` get object ``variant`` (n,) at ``scale`` (n,) and ``mass`` (n,) kg."""
-        self._write_primary(ids, variant, scale, mass)
-        if self.fallback is not None:
+        derived = self.fallback is None
+        _write_worlds(ids, variant, scale, mass, derived, *self._layout, *self._src, *self._dst)
+        if not derived:
             self.batch.set_const(ids)
-            return
-        base, d, b = self._base, self._derived, self.body
-        m, s2 = mass[:, None], (scale**2)[:, None]
-        d["body_subtreemass"][ids, b] = mass
-        d["body_subtreemass"][ids, 0] = base["subtree_rest"][variant] + mass
-        d["body_invweight0"][ids, b] = base["invweight"][variant] / np.concatenate((m, m * s2), axis=1)
-        # free joint: 3 translational dofs, then 3 rotational
-        t, r = slice(0, 3), slice(3, 6)
-        # fancy indexing copies, so the scaling below leaves the bases alone
-        inv, m0, length = base["dof_invweight"][variant], base["dof_M0"][variant], base["dof_length"][variant]
-        inv[:, t] /= m
-        inv[:, r] /= m * s2
-        m0[:, t] *= m
-        m0[:, r] *= m * s2
-        length[:, r] *= scale[:, None]
-        d["dof_invweight0"][ids[:, None], self._dofs] = inv
-        d["dof_M0"][ids[:, None], self._dofs] = m0
-        d["dof_length"][ids[:, None], self._dofs] = length
-        if self._nodes.size:
-            d["bvh_aabb"][ids[:, None], self._nodes] = base["bvh"][variant] * scale[:, None, None]
+
+
+def _three_d(a: np.ndarray) -> np.ndarray:
+    """A (n, G) or (n, G, C) array as an (n, G, C) view (writes go through)."""
+    return a.reshape(a.shape[0], a.shape[1], -1)
+
+
+@njit(cache=True)
+def _write_worlds(ids, variant, scale, mass, derived,
+                  geoms, body, dofs, nodes, geom_scaled,
+                  geom, inertia_per_kg, ipos, iquat, subtree_rest, invweight, dof_invweight, dof_M0, dof_length, bvh,
+                  w_geom, body_mass, body_inertia, body_ipos, body_iquat,
+                  body_subtreemass, body_invweight0, dof_invweight0, w_dof_M0, w_dof_length, bvh_aabb):
+    """``ObjectWorldParams.write`` compiled: each world's object and target-marker geometry, inertia
+    and (``derived``) the constants by the scaling laws of the module docstring, each product and
+    quotient in the order the numpy version took (bit for bit the same)."""
+    for i in range(ids.size):
+        w, v, s, m = ids[i], variant[i], scale[i], mass[i]
+        ms2 = m * (s * s)
+        for f in range(len(geom)):
+            src, dst = geom[f], w_geom[f]
+            G = src.shape[1]
+            for g in range(G):
+                for c in range(src.shape[2]):
+                    x = src[v, g, c] * s if geom_scaled[f] else src[v, g, c]
+                    dst[w, geoms[g], c] = x  # the object
+                    dst[w, geoms[G + g], c] = x  # the target marker, its mirror
+        body_mass[w, body] = m
+        for c in range(3):
+            body_inertia[w, body, c] = inertia_per_kg[v, c] * ms2
+            body_ipos[w, body, c] = ipos[v, c] * s
+        for c in range(4):
+            body_iquat[w, body, c] = iquat[v, c]
+        if not derived:
+            continue
+        body_subtreemass[w, body] = m
+        body_subtreemass[w, 0] = subtree_rest[v] + m
+        body_invweight0[w, body, 0] = invweight[v, 0] / m
+        body_invweight0[w, body, 1] = invweight[v, 1] / ms2
+        for k in range(6):  # free joint: 3 translational dofs, then 3 rotational
+            mk = m if k < 3 else ms2
+            dof_invweight0[w, dofs[k]] = dof_invweight[v, k] / mk
+            w_dof_M0[w, dofs[k]] = dof_M0[v, k] * mk
+            w_dof_length[w, dofs[k]] = dof_length[v, k] if k < 3 else dof_length[v, k] * s
+        for n in range(nodes.size):
+            for c in range(6):
+                bvh_aabb[w, nodes[n], c] = bvh[v, n, c] * s
+
+
+def _check_writer_arguments() -> None:
+    """The writer's parameters must be the bundles' fields in order: a wrong order cannot pass."""
+    import inspect
+
+    got = tuple(inspect.signature(_write_worlds.py_func).parameters)[5:]
+    want = Layout._fields + PoolRows._fields + tuple("w_" + f if f in ("geom", "dof_M0", "dof_length") else f
+                                                     for f in WorldFields._fields)
+    if got != want:
+        raise RuntimeError(f"world_params._write_worlds parameters {got} != the bundles' fields {want}")
+
+
+_check_writer_arguments()
 
 
 __all__ = ["DERIVED_FIELDS", "ObjectWorldParams", "UNSCALED_GEOM_FIELDS", "scaling_laws_apply"]
