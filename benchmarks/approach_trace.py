@@ -4,11 +4,12 @@ Deterministic actions of a policy (a shipped name or a policy file) from default
 policy's own env config, ``--worlds`` worlds stepped together for one episode each. Per world: the
 root's start distance to the stand point (SPEC §5's x_s), its closest approach before the episode
 ended, whether it fell or kicked the object (SPEC §6's two terminations), its root's height at
-its last live step (≈ 0.9 m standing; a squat shows below 0.6 m), and its root's median speed over its steps farther than 0.5 m from the
-stand point (is it walking there at all?). Printed: the closest approach's median and the share
-within 0.3 m (SPEC §6's "reached" radius, without its 0.5 s below 0.2 m/s) and 0.5 m, by fifths of
-the start distance, and the live worlds' median distance every second. A walk that stops a fixed distance
-short, whatever the start distance, shows as a flat closest-approach column.
+its last live step (≈ 0.9 m standing; a squat shows below 0.6 m), and its root's median speed
+over its steps farther than 0.5 m from the stand point (is it walking there at all?). Printed:
+the closest approach's median and the share within 0.3 m (SPEC §6's "reached" radius, without its
+0.5 s below 0.2 m/s) and 0.5 m, by fifths of the start distance, and the live worlds' median
+distance every second. A walk that stops a fixed distance short, whatever the start distance,
+shows as a flat closest-approach column.
 
     python benchmarks/approach_trace.py [--policy carry_easy] [--worlds 64] [--seed 5000]
 """

@@ -27,6 +27,7 @@ import mujoco.batch
 import numpy as np
 from numba import njit
 
+from ..kernel_args import check_kernel_parameters
 from .pool import GEOM_FIELDS, ObjectPool
 
 UNSCALED_GEOM_FIELDS = ("geom_quat",)  # per-world geometry fields that a uniform scale leaves alone
@@ -42,11 +43,12 @@ BODY_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat")  # the ob
 Layout = namedtuple("Layout", "geoms body dofs nodes geom_scaled")
 """Where the object sits in the model: its geoms then the target marker's (2G,), body, free-joint
 dofs (6,), bounding-volume nodes, and which GEOM_FIELDS scale with the object."""
-PoolRows = namedtuple("PoolRows", "geom inertia_per_kg ipos iquat subtree_rest invweight dof_invweight dof_M0 "
-                                  "dof_length bvh")
+PoolRows = namedtuple("PoolRows", "geom inertia_per_kg ipos iquat subtree_rest invweight dof_invweight M0 length "
+                                  "bvh")
 """Per variant (K, ...): GEOM_FIELDS as (K, G, C) arrays, inertia per kg, centre of mass and axes,
-and the derived constants' bases at m = s = 1 (``_measure_bases``)."""
-WorldFields = namedtuple("WorldFields", "geom " + " ".join(BODY_FIELDS) + " " + " ".join(DERIVED_FIELDS))
+and the derived constants' bases at m = s = 1 (``_measure_bases``; M0 and length: the free joint's
+dof_M0 and dof_length)."""
+WorldFields = namedtuple("WorldFields", "geom_fields " + " ".join(BODY_FIELDS) + " " + " ".join(DERIVED_FIELDS))
 """The batch's per-world model fields (B, ...) the writer fills: GEOM_FIELDS as (B, ngeom, C)."""
 
 
@@ -92,18 +94,16 @@ class ObjectWorldParams:
         geom_dst = tuple(_three_d(self._geom[f]) for f in GEOM_FIELDS)
         # before the bases are measured (and with the set_const fallback) the derived fields are
         # neither read nor written: zero-sized stand-ins keep the kernel's types
-        self._src = PoolRows(geom_src, pool.inertia_per_kg, pool.ipos, pool.iquat, np.zeros(0), np.zeros((0, 2)),
-                             np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 0, 6)))
-        self._dst = WorldFields(geom_dst, *(self._body[f] for f in BODY_FIELDS), np.zeros((0, 0)),
-                                np.zeros((0, 0, 2)), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
-                                np.zeros((0, 0, 6)))
+        self._src = PoolRows(geom=geom_src, inertia_per_kg=pool.inertia_per_kg, ipos=pool.ipos, iquat=pool.iquat,
+                             subtree_rest=np.zeros(0), invweight=np.zeros((0, 2)), dof_invweight=np.zeros((0, 6)),
+                             M0=np.zeros((0, 6)), length=np.zeros((0, 6)), bvh=np.zeros((0, 0, 6)))
+        self._dst = WorldFields(geom_fields=geom_dst, **self._body, body_subtreemass=np.zeros((0, 0)),
+                                body_invweight0=np.zeros((0, 0, 2)), dof_invweight0=np.zeros((0, 0)),
+                                dof_M0=np.zeros((0, 0)), dof_length=np.zeros((0, 0)), bvh_aabb=np.zeros((0, 0, 6)))
         if self.fallback is None:
             self._derived = {f: batch.expand(f) for f in DERIVED_FIELDS}
             self._base = self._measure_bases()
-            b = self._base
-            self._src = self._src._replace(subtree_rest=b["subtree_rest"], invweight=b["invweight"],
-                                           dof_invweight=b["dof_invweight"], dof_M0=b["dof_M0"],
-                                           dof_length=b["dof_length"], bvh=b["bvh"])
+            self._src = self._src._replace(**self._base)
             self._dst = self._dst._replace(**{f: self._derived[f] for f in DERIVED_FIELDS})
 
     def _write_primary(self, ids: np.ndarray, variant: np.ndarray, scale: np.ndarray, mass: np.ndarray) -> None:
@@ -112,11 +112,10 @@ class ObjectWorldParams:
 
     def _measure_bases(self) -> dict[str, np.ndarray]:
         """Each variant's derived constants at m = s = 1, computed by MuJoCo in world 0 (which the
-        first reset then overwrites)."""
+        first reset then overwrites), keyed by their ``PoolRows`` fields."""
         w = np.zeros(1, dtype=np.int64)
         one = np.ones(1)
-        rows: dict[str, list] = {k: [] for k in ("subtree_rest", "invweight", "dof_invweight", "dof_M0", "dof_length",
-                                                  "bvh")}
+        rows: dict[str, list] = {k: [] for k in ("subtree_rest", "invweight", "dof_invweight", "M0", "length", "bvh")}
         for v in range(self.pool.size):
             self._write_primary(w, np.full(1, v), one, one)
             self.batch.set_const(w)
@@ -124,8 +123,8 @@ class ObjectWorldParams:
             rows["subtree_rest"].append(d["body_subtreemass"][0] - d["body_subtreemass"][self.body])
             rows["invweight"].append(d["body_invweight0"][self.body].copy())
             rows["dof_invweight"].append(d["dof_invweight0"][self._dofs].copy())
-            rows["dof_M0"].append(d["dof_M0"][self._dofs].copy())
-            rows["dof_length"].append(d["dof_length"][self._dofs].copy())
+            rows["M0"].append(d["dof_M0"][self._dofs].copy())
+            rows["length"].append(d["dof_length"][self._dofs].copy())
             rows["bvh"].append(d["bvh_aabb"][self._nodes].copy())
         return {k: np.array(v) for k, v in rows.items()}
 
@@ -152,9 +151,9 @@ def _three_d(a: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def _write_worlds(ids, variant, scale, mass, derived,
                   geoms, body, dofs, nodes, geom_scaled,
-                  geom, inertia_per_kg, ipos, iquat, subtree_rest, invweight, dof_invweight, dof_M0, dof_length, bvh,
-                  w_geom, body_mass, body_inertia, body_ipos, body_iquat,
-                  body_subtreemass, body_invweight0, dof_invweight0, w_dof_M0, w_dof_length, bvh_aabb):
+                  geom, inertia_per_kg, ipos, iquat, subtree_rest, invweight, dof_invweight, M0, length, bvh,
+                  geom_fields, body_mass, body_inertia, body_ipos, body_iquat,
+                  body_subtreemass, body_invweight0, dof_invweight0, dof_M0, dof_length, bvh_aabb):
     """``ObjectWorldParams.write`` compiled: each world's object and target-marker geometry, inertia
     and (``derived``) the constants by the scaling laws of the module docstring, each product and
     quotient in the order the numpy version took (bit for bit the same)."""
@@ -162,7 +161,7 @@ def _write_worlds(ids, variant, scale, mass, derived,
         w, v, s, m = ids[i], variant[i], scale[i], mass[i]
         ms2 = m * (s * s)
         for f in range(len(geom)):
-            src, dst = geom[f], w_geom[f]
+            src, dst = geom[f], geom_fields[f]
             G = src.shape[1]
             for g in range(G):
                 for c in range(src.shape[2]):
@@ -184,8 +183,8 @@ def _write_worlds(ids, variant, scale, mass, derived,
         for k in range(6):  # free joint: 3 translational dofs, then 3 rotational
             mk = m if k < 3 else ms2
             dof_invweight0[w, dofs[k]] = dof_invweight[v, k] / mk
-            w_dof_M0[w, dofs[k]] = dof_M0[v, k] * mk
-            w_dof_length[w, dofs[k]] = dof_length[v, k] if k < 3 else dof_length[v, k] * s
+            dof_M0[w, dofs[k]] = M0[v, k] * mk
+            dof_length[w, dofs[k]] = length[v, k] if k < 3 else length[v, k] * s
         for n in range(nodes.size):
             for c in range(6):
                 bvh_aabb[w, nodes[n], c] = bvh[v, n, c] * s
@@ -193,13 +192,7 @@ def _write_worlds(ids, variant, scale, mass, derived,
 
 def _check_writer_arguments() -> None:
     """The writer's parameters must be the bundles' fields in order: a wrong order cannot pass."""
-    import inspect
-
-    got = tuple(inspect.signature(_write_worlds.py_func).parameters)[5:]
-    want = Layout._fields + PoolRows._fields + tuple("w_" + f if f in ("geom", "dof_M0", "dof_length") else f
-                                                     for f in WorldFields._fields)
-    if got != want:
-        raise RuntimeError(f"world_params._write_worlds parameters {got} != the bundles' fields {want}")
+    check_kernel_parameters(_write_worlds, ("ids", "variant", "scale", "mass", "derived"), (Layout, PoolRows, WorldFields))
 
 
 _check_writer_arguments()

@@ -5,15 +5,16 @@ A reset touches one or two worlds at a time (random actions end ≈ 2 of 64 epis
 its numpy fancy-index writes cost per call, not per world: ≈ 30 of them were ≈ 0.1 ms of each
 such env step (docs/benchmarks.md, issue 15). Each kernel takes named bundles unpacked in field
 order, its parameter list checked on import (as ``terms.fused_terms``), and does every product in
-the order the numpy version did: the same bits (``tests/test_physics_stability.py``).
+the order the numpy version did: the same bits (``tests/test_world_writes.py``).
 """
 
 from __future__ import annotations
 
-import inspect
 from collections import namedtuple
 
 from numba import njit
+
+from ..kernel_args import check_kernel_parameters
 
 PoseLayout = namedtuple("PoseLayout", "qpos0 root_qpos root_z object_qpos object_qvel target_mocap")
 """Where a world's pose lives: the model's qpos0 (nq,), each agent's root qpos address (A,), the
@@ -89,11 +90,8 @@ def cache_handles(ids, source: HandleSource, cache: HandleCache) -> None:
 
 def _check_arguments() -> None:
     """Each kernel's parameters must be its bundles' fields in order: a wrong order cannot pass."""
-    for kernel, bundles in ((_place_worlds, (PoseLayout, StartPose, SimRows)), (_cache_handles, (HandleSource, HandleCache))):
-        want = ("ids",) + tuple(f for b in bundles for f in b._fields)
-        got = tuple(inspect.signature(kernel.py_func).parameters)
-        if got != want:
-            raise RuntimeError(f"world_writes.{kernel.py_func.__name__} parameters {got} != the bundles' fields {want}")
+    check_kernel_parameters(_place_worlds, ("ids",), (PoseLayout, StartPose, SimRows))
+    check_kernel_parameters(_cache_handles, ("ids",), (HandleSource, HandleCache))
 
 
 _check_arguments()

@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from ..humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX
+from ..kernel_args import check_kernel_parameters
 from .observations import _ONE, _THREE, BOX_VERTEX_SIGNS
 from .rewards import MIN_FACE_SPEED, WALK_DONE_RADIUS
 
@@ -359,12 +360,7 @@ def _carry_terms(worlds, with_rewards,
 
 def _check_kernel_arguments() -> None:
     """The kernel's parameters must be the bundles' fields in order: a wrong order cannot pass."""
-    import inspect
-
-    want = ("worlds", "with_rewards") + tuple(f for b in KERNEL_BUNDLES for f in b._fields)
-    got = tuple(inspect.signature(_carry_terms.py_func).parameters)
-    if got != want:
-        raise RuntimeError(f"fused_terms._carry_terms parameters {got} != the bundles' fields {want}")
+    check_kernel_parameters(_carry_terms, ("worlds", "with_rewards"), KERNEL_BUNDLES)
 
 
 _check_kernel_arguments()
