@@ -85,6 +85,11 @@ class CarryConfig:
     # holding starts: the target at this fraction of its drawn offset from the box (a carry curriculum
     # starts near the box and widens; 1 = the drawn distance). Changeable with set_holding_target_scale.
     holding_target_scale: float = 1.0
+    # a training aid, not SPEC: this share of holding starts puts its target at a uniform fraction in
+    # [0, 1) of that (scaled) offset, drawn per episode: put-down practice beside full carries. Session
+    # 21's policy carried the box to full-distance targets and held it there: with the target 0.2 of
+    # the way it had halfway 0.4 %, SR 0 (it never trained a put-down it had time for)
+    near_target_share: float = 0.0
     # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
     # short walks first; 1 = the drawn distance). Single-agent.
     approach_scale: float = 1.0
@@ -187,6 +192,9 @@ class CarryConfig:
             raise ValueError(f"walking_clips={wc!r} must be a non-empty tuple of clip names")
         object.__setattr__(self, "walking_clips", tuple(wc))
         check_holding_target_scale(self.holding_target_scale)
+        v = self.near_target_share
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
+            raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "near_radius",
@@ -257,7 +265,7 @@ def check_holding_target_scale(scale: Any) -> float:
 
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
-TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False}
+TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "near_target_share": 0.0}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

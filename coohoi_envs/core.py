@@ -152,6 +152,8 @@ class CarryCore:
     def seed(self, seed: Optional[int]) -> None:
         self.rng = np.random.default_rng(seed)
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
+        # near_target_share's draws: their own stream, so the episodes drawn are the same whatever the share
+        self.near_rng = np.random.default_rng(None if seed is None else seed + 2)
         self._draws: Optional[EpisodeDraw] = None  # pre-sampled episode draws, used from _draw_next on
         self._draw_next = 0
 
@@ -412,6 +414,7 @@ class CarryCore:
             "draw_next": np.array([self._draw_next]),
             "rng": self.rng.bit_generator.state,
             "noise_rng": self._noise_rng.bit_generator.state,
+            "near_rng": self.near_rng.bit_generator.state,
             "stages": self.stages.as_dict(),
         }
 
@@ -428,6 +431,8 @@ class CarryCore:
             self.batch.set_const()
         self.rng.bit_generator.state = state["rng"]
         self._noise_rng.bit_generator.state = state["noise_rng"]
+        if "near_rng" in state:  # absent from snapshots older than near_target_share
+            self.near_rng.bit_generator.state = state["near_rng"]
         draws = state.get("draws")  # absent from snapshots older than the pre-sampled draws
         self._draws = EpisodeDraw(**{k: np.array(v) for k, v in draws.items()}) if draws else None
         self._draw_next = int(np.asarray(state.get("draw_next", [0]))[0])

@@ -241,6 +241,29 @@ def test_lift_start_squeezes_the_box_between_floor_and_carry_height_at_rest():
         CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"lift": 1.0}), num_worlds=1)
 
 
+def test_near_target_share_puts_that_share_of_holding_targets_a_random_way_along():
+    """Put-down practice: with near_target_share, that share of holding starts has its target at a
+    uniform fraction of its xy offset from the held box, on the same line; the rest are untouched."""
+    def offsets(share):
+        core = CarryCore(CarryConfig(start_mix={"holding": 1.0}, near_target_share=share, **PRESETS["easy_aligned"]),
+                         num_worlds=256, seed=3)
+        core.reset()
+        return core.target_pos[:, :2] - core._xpos[:, core.idx.object_body, :2], core._xpos[:, core.idx.object_body].copy()
+
+    (full, box0), (all_near, box1), (half, box2) = offsets(0.0), offsets(1.0), offsets(0.5)
+    np.testing.assert_array_equal(box1, box0)  # the fractions have their own stream: the same episodes
+    np.testing.assert_array_equal(box2, box0)
+    frac = np.linalg.norm(all_near, axis=1) / np.linalg.norm(full, axis=1)
+    np.testing.assert_allclose(all_near, frac[:, None] * full, atol=1e-9)  # along the drawn offset
+    assert frac.max() < 1.0 and frac.min() >= 0.0 and 0.4 < frac.mean() < 0.6  # uniform in [0, 1)
+    moved = ~np.isclose(np.linalg.norm(half - full, axis=1), 0.0, atol=1e-9)
+    assert 0.4 < moved.mean() < 0.6, moved.mean()
+    with pytest.raises(ValueError, match="near_target_share must be a number in"):
+        CarryConfig(near_target_share=1.5)
+    from coohoi_envs.config import evaluation_kwargs
+    assert "near_target_share" not in evaluation_kwargs({"near_target_share": 0.3, "mass": 5.0})  # scored on SPEC's task
+
+
 def test_holding_target_scale_brings_the_target_nearer_the_held_box():
     """The carry curriculum's knob: same draws, target at the given fraction of its xy offset."""
     def offsets(scale):

@@ -227,8 +227,15 @@ def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
-    return _nearer_target(core, d, rows, holding_start(core.asset, core.motions, d, core.pool.handle_mat[0],
-                                                       core.rng, rows))
+    st = _nearer_target(core, d, rows, holding_start(core.asset, core.motions, d, core.pool.handle_mat[0],
+                                                     core.rng, rows))
+    share = core.cfg.near_target_share
+    if share > 0 and st.object_rows.size:  # put-down practice: a share of targets a random way along
+        w = rows[st.object_rows]
+        near = core.near_rng.random(w.size) < share
+        w, f = w[near], core.near_rng.random(int(near.sum()))[:, None]
+        d.target_pos[w, :2] = d.object_pos[w, :2] + f * (d.target_pos[w, :2] - d.object_pos[w, :2])
+    return st
 
 
 def _lift_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
