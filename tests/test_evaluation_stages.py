@@ -67,3 +67,16 @@ def test_rows_split_by_start_type_with_stage_columns():
     md = markdown_table(rows)
     assert md.splitlines()[0] == "| " + " | ".join(COLUMNS) + " |"
     assert len(split_rows(1, "m", (2, 5), (1, 3), 0.0, [st.subset(st.start_type == 0)])) == 1  # one type: one row
+
+
+def test_write_tables_keeps_a_dot_in_the_stem(tmp_path):
+    """``--out eval/near_0.2`` names its tables near_0.2.csv / .md (session 22 got near_0.md and
+    overwrote one setting's table with another's); a .md / .csv ending is not doubled."""
+    from coohoi_baselines.common.evaluation import write_tables
+
+    rows = [{"Method": "x"}]
+    csv_a, md_a = write_tables(rows, tmp_path / "near_0.2")
+    csv_b, md_b = write_tables(rows, tmp_path / "near_0.5")
+    assert (csv_a.name, md_a.name, csv_b.name, md_b.name) == ("near_0.2.csv", "near_0.2.md", "near_0.5.csv", "near_0.5.md")
+    assert md_a.exists() and md_b.exists() and md_a != md_b
+    assert [p.name for p in write_tables(rows, tmp_path / "table.md")] == ["table.csv", "table.md"]

@@ -223,9 +223,13 @@ def markdown_table(rows: Sequence[dict[str, str]]) -> str:
 
 
 def write_tables(rows: Sequence[dict[str, str]], stem: Path) -> tuple[Path, Path]:
-    """``stem.csv`` and ``stem.md``."""
+    """``stem.csv`` and ``stem.md`` (a ``.csv`` / ``.md`` ending on ``stem`` is dropped first; any other
+    dot stays in the name: ``eval/near_0.2`` writes ``near_0.2.csv``, not ``near_0.csv``)."""
+    stem = Path(stem)
+    if stem.suffix in (".csv", ".md"):
+        stem = stem.with_suffix("")
     stem.parent.mkdir(parents=True, exist_ok=True)
-    csv_path, md_path = stem.with_suffix(".csv"), stem.with_suffix(".md")
+    csv_path, md_path = stem.with_name(stem.name + ".csv"), stem.with_name(stem.name + ".md")
     with open(csv_path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(COLUMNS), restval="")
         w.writeheader()
