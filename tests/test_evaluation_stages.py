@@ -80,3 +80,8 @@ def test_write_tables_keeps_a_dot_in_the_stem(tmp_path):
     assert (csv_a.name, md_a.name, csv_b.name, md_b.name) == ("near_0.2.csv", "near_0.2.md", "near_0.5.csv", "near_0.5.md")
     assert md_a.exists() and md_b.exists() and md_a != md_b
     assert [p.name for p in write_tables(rows, tmp_path / "table.md")] == ["table.csv", "table.md"]
+    from coohoi_baselines.common.evaluation import reference_stem
+
+    # the reference controllers' tables sit beside, never on, the policy's (old: table.md_reference → table.csv)
+    assert reference_stem(tmp_path / "table.md") == tmp_path / "table_reference"
+    assert reference_stem(tmp_path / "near_0.2") == tmp_path / "near_0.2_reference"

@@ -15,8 +15,8 @@ from coohoi_envs.humanoid import NUM_DOF
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
 from ..common.device import resolve_device
 from ..common.envs import env_id_kwargs, make_env
-from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, run_episodes,
-                                 split_rows, write_tables)
+from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, reference_stem,
+                                 run_episodes, split_rows, write_tables)
 from ..common.networks import PolicyNet, make_actor
 from .config import AmpConfig
 
@@ -96,7 +96,7 @@ def evaluate_actor(actor: Any, env_id: str, env_kwargs: dict, stem: Path, episod
     if reference:
         ref_env = make_env(env_id, min(episodes, MAX_EVAL_WORLDS), 1, device, None, **kwargs)
         ref = reference_rows(ref_env, 1, episodes, seeds, progress)
-        write_tables(ref, stem.with_name(stem.name + "_reference"))
+        write_tables(ref, reference_stem(stem))
         print("Reference controllers (same seeds, nothing learnt):\n" + markdown_table(ref), flush=True)
     if video is not None:
         from ..common.video import record_video

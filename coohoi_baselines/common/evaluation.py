@@ -222,12 +222,22 @@ def markdown_table(rows: Sequence[dict[str, str]]) -> str:
     return "\n".join(lines)
 
 
+def table_stem(path: Path | str) -> Path:
+    """The tables' stem for an ``--out`` path: a ``.csv`` / ``.md`` ending dropped, any other dot kept
+    (``eval/near_0.2`` → ``near_0.2.*``, not ``near_0.*``; ``table.md`` → ``table.*``)."""
+    path = Path(path)
+    return path.with_suffix("") if path.suffix in (".csv", ".md") else path
+
+
+def reference_stem(stem: Path | str) -> Path:
+    """The reference controllers' tables beside ``stem``'s: ``<stem>_reference.*``."""
+    stem = table_stem(stem)
+    return stem.with_name(stem.name + "_reference")
+
+
 def write_tables(rows: Sequence[dict[str, str]], stem: Path) -> tuple[Path, Path]:
-    """``stem.csv`` and ``stem.md`` (a ``.csv`` / ``.md`` ending on ``stem`` is dropped first; any other
-    dot stays in the name: ``eval/near_0.2`` writes ``near_0.2.csv``, not ``near_0.csv``)."""
-    stem = Path(stem)
-    if stem.suffix in (".csv", ".md"):
-        stem = stem.with_suffix("")
+    """``stem.csv`` and ``stem.md`` (``stem`` through ``table_stem``)."""
+    stem = table_stem(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     csv_path, md_path = stem.with_name(stem.name + ".csv"), stem.with_name(stem.name + ".md")
     with open(csv_path, "w", newline="") as f:

@@ -16,8 +16,8 @@ from coohoi_envs.humanoid import NUM_DOF
 from ..amp.evaluate import DEFAULT_NOISE_UNIT
 from ..common.checkpoint import load_checkpoint, resolve_checkpoint
 from ..common.device import resolve_device
-from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, run_episodes,
-                                 split_rows, write_tables)
+from ..common.evaluation import (MAX_EVAL_WORLDS, markdown_table, method_label, reference_rows, reference_stem,
+                                 run_episodes, split_rows, write_tables)
 from ..common.networks import PolicyNet
 from .config import MappoConfig
 from .trainer import make_coop_env
@@ -83,7 +83,7 @@ def evaluate_mappo(run_or_checkpoint: str | Path, episodes: int = 1024, seeds: i
     stem = Path(out_stem or path.parent / "eval")
     write_tables(rows, stem)
     if reference:
-        write_tables(ref, stem.with_name(stem.name + "_reference"))
+        write_tables(ref, reference_stem(stem))
         print("Reference controllers (same seeds, nothing learnt):\n" + markdown_table(ref), flush=True)
     if video is not None:
         from ..common.video import record_video
