@@ -233,8 +233,7 @@ def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
     if share > 0 and st.object_rows.size:  # put-down practice: a share of targets a random way along
         w = rows[st.object_rows]
         near = core.near_rng.random(w.size) < share
-        w, f = w[near], core.near_rng.random(int(near.sum()))[:, None]
-        d.target_pos[w, :2] = d.object_pos[w, :2] + f * (d.target_pos[w, :2] - d.object_pos[w, :2])
+        _target_along(d, w[near], core.near_rng.random(int(near.sum()))[:, None])
     return st
 
 
@@ -247,9 +246,13 @@ def _nearer_target(core, d: EpisodeDraw, rows: np.ndarray, st: Start) -> Start:
     """Starts with the box in the hands (holding, lift) take the carry curriculum's target distance."""
     s = core.holding_target_scale
     if s != 1.0 and st.object_rows.size:  # the carry curriculum: the target nearer the held box
-        w = rows[st.object_rows]
-        d.target_pos[w, :2] = d.object_pos[w, :2] + s * (d.target_pos[w, :2] - d.object_pos[w, :2])
+        _target_along(d, rows[st.object_rows], s)
     return st
+
+
+def _target_along(d: EpisodeDraw, worlds: np.ndarray, fraction) -> None:
+    """Worlds ``worlds``' targets moved to ``fraction`` (a scalar or (k, 1)) of their xy offset from the box."""
+    d.target_pos[worlds, :2] = d.object_pos[worlds, :2] + fraction * (d.target_pos[worlds, :2] - d.object_pos[worlds, :2])
 
 
 # start-type code (config.START_TYPES) → builder(core, draw, rows) of those rows' Start; the
