@@ -16,7 +16,7 @@ from .scene import MAX_AGENTS, PhysicsConfig
 
 INIT_MODES = ("default", "reference", "mixed")
 # how an episode started (SPEC §6 splits the stage metrics by it): codes of CarryCore.start_type
-START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift", "walking")  # codes: positions (append only)
+START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift", "walking", "put_down")  # codes: positions (append only)
 HANDLE_MODES = ("random", "facing")  # which handle an episode uses (single agent)
 RENDER_MODES = (None, "rgb_array", "human")
 Range = tuple[float, float]

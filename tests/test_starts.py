@@ -241,6 +241,29 @@ def test_lift_start_squeezes_the_box_between_floor_and_carry_height_at_rest():
         CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"lift": 1.0}), num_worlds=1)
 
 
+def test_put_down_start_is_a_lift_pose_with_the_target_near_the_held_box():
+    """The put-down's reverse curriculum: the lift start's episodes (same poses, same boxes), each
+    target moved along its drawn offset to a uniform distance within near_radius of the box."""
+    def make(kind, **kw):
+        core = CarryCore(CarryConfig(start_mix={kind: 1.0}, **kw, **PRESETS["easy_aligned"]), num_worlds=128, seed=5)
+        core.reset()
+        return core, core._xpos[:, core.idx.object_body].copy()
+
+    (lift, box_l), (put, box_p) = make("lift"), make("put_down")
+    assert np.all(put.start_type == CODE["put_down"])
+    np.testing.assert_array_equal(box_p, box_l)
+    np.testing.assert_array_equal(put._qpos, lift._qpos)
+    full, near = lift.target_pos[:, :2] - box_l[:, :2], put.target_pos[:, :2] - box_p[:, :2]
+    frac = np.linalg.norm(near, axis=1) / np.linalg.norm(full, axis=1)
+    np.testing.assert_allclose(near, frac[:, None] * full, atol=1e-9)  # on the drawn line
+    dist = np.linalg.norm(near, axis=1)
+    assert dist.max() <= 0.5 + 1e-9 and dist.min() >= 0.0 and 0.2 < dist.mean() < 0.3  # uniform in [0, 0.5)
+    tight, box_r = make("put_down", near_radius=0.3)
+    assert np.linalg.norm(tight.target_pos[:, :2] - box_r[:, :2], axis=1).max() <= 0.3 + 1e-9
+    with pytest.raises(ValueError, match="put_down starts need a single agent"):
+        CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"put_down": 1.0}), num_worlds=1)
+
+
 def test_near_target_share_puts_that_share_of_holding_targets_a_random_way_along():
     """Put-down practice: with near_target_share, that share of holding starts has its target at a
     uniform fraction of its xy offset from the held box, on the same line; the rest are untouched."""

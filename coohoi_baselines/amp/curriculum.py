@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping, Optional
 
-START_KINDS = ("default", "stand_point", "holding", "grip", "lift", "walking")  # grip, lift, walking: none unless a mix asks
+START_KINDS = ("default", "stand_point", "holding", "grip", "lift", "walking", "put_down")  # grip, lift, walking, put_down: none unless a mix asks
 
 
 def _check_mix(name: str, mix: Mapping[str, float]) -> dict[str, float]:

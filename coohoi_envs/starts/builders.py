@@ -1,6 +1,6 @@
 """Curriculum starts (docs/env.md "Task layouts and starts"): where an episode begins.
 
-Seven start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
+Eight start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
 
 - ``default``: standing at rest at the drawn position and heading (SPEC §3);
 - ``reference``: a random motion-library frame (``reference_init``), velocities × ``reference_velocity_scale``;
@@ -14,7 +14,10 @@ Seven start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_m
 - ``holding``: a carry-clip frame with the box squeezed between the hands and lifted, at rest
   (zero velocities: at the clip's walking speed, frozen PD targets drop the box) — the start of the carry;
 - ``walking``: at the default start's position and heading, mid-stride in a frame of one of
-  ``CarryConfig.walking_clips`` (forward walks) at the clip's velocity — the walk from inside it.
+  ``CarryConfig.walking_clips`` (forward walks) at the clip's velocity — the walk from inside it;
+- ``put_down``: a ``lift`` pose (the bundled put_down clip is the pick-up clip reversed, so its
+  frames are these) with the target within ``near_radius`` of the held box, along its drawn
+  offset — the put-down's reverse curriculum, from the box almost down to the top of the lift.
 
 Every builder returns a ``Start``: the humanoid state of its rows, PD targets at that pose, and the
 object velocity of the rows whose object it placed. The core writes them and redoes any start that
@@ -165,6 +168,18 @@ def lift_start(asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndar
     return reference_start(asset, library, d, handle_mats, rng, rows, clips=clips, velocity_scale=0.0, time_range=t)
 
 
+def _put_down_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
+    """Put-down starts: a lift pose, the target a uniform share of the way to ``near_radius``
+    along its drawn offset from the held box (so near from the first step: set it down)."""
+    st = lift_start(core.asset, core.motions, d, core.pool.handle_mat[0], core.rng, rows)
+    if st.object_rows.size:
+        w = rows[st.object_rows]
+        dist = np.linalg.norm(d.target_pos[w, :2] - d.object_pos[w, :2], axis=1)
+        reach = np.minimum(1.0, core.cfg.near_radius / np.maximum(dist, 1e-9))
+        _target_along(d, w, (core.near_rng.random(w.size) * reach)[:, None])
+    return st
+
+
 def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
     """(k,) smallest distance of a hand sphere's surface outside the object's bounding box in
     worlds ``worlds`` of a CarryCore (m; negative: a hand is inside)."""
@@ -181,13 +196,13 @@ def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
 def check_mix_supported(core, probs: np.ndarray, mix) -> None:
     """Fail now, with the reason, if a core cannot build a start its mix ``probs`` (over START_TYPES) asks for."""
 
-    for name in ("holding", "grip", "lift"):
+    for name in ("holding", "grip", "lift", "put_down"):
         if probs[START_TYPES.index(name)] > 0 and (core.A != 1 or core.asset.name not in HOI_CATEGORIES):
             raise ValueError(f"start_mix {dict(mix)!r}: {name} starts need a single agent and one of "
                              f"{HOI_CATEGORIES} (the clips hold a box)")
-    if any(probs[START_TYPES.index(name)] > 0 for name in ("stand_point", "grip", "lift")):
+    if any(probs[START_TYPES.index(name)] > 0 for name in ("stand_point", "grip", "lift", "put_down")):
         if core.A != 1:
-            raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip and lift starts are single-agent")
+            raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip, lift and put_down starts are single-agent")
         pre_grasp_frame(core.motions)  # raises if the motion set has no pick-up clip
     if probs[START_TYPES.index("walking")] > 0:
         walking_clip_mask(core.motions, core.cfg.walking_clips)  # raises naming a missing clip
@@ -259,7 +274,8 @@ def _target_along(d: EpisodeDraw, worlds: np.ndarray, fraction) -> None:
 # default start is the draw itself
 START_BUILDERS = {START_TYPES.index(name): build for name, build in (
     ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows),
-    ("grip", _grip_rows), ("lift", _lift_rows), ("walking", _walking_rows))}
+    ("grip", _grip_rows), ("lift", _lift_rows), ("walking", _walking_rows),
+    ("put_down", _put_down_rows))}
 
 LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box corner this high
 
