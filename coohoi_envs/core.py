@@ -152,7 +152,8 @@ class CarryCore:
     def seed(self, seed: Optional[int]) -> None:
         self.rng = np.random.default_rng(seed)
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
-        # near_target_share's draws: their own stream, so the episodes drawn are the same whatever the share
+        # near_target_share's and put_down starts' target draws: their own stream, so the episodes drawn
+        # (poses, boxes) are the same whatever the share, and a put_down start's pose is the lift start's
         self.near_rng = np.random.default_rng(None if seed is None else seed + 2)
         self._draws: Optional[EpisodeDraw] = None  # pre-sampled episode draws, used from _draw_next on
         self._draw_next = 0
