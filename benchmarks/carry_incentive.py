@@ -34,12 +34,12 @@ FIXED_CARRY = 0.75  # m: session 11's traced carry length before the drop
 
 
 def end_state_reward(distance: float, box_x: float, lifted: bool, hands_on: bool,
-                     cfg: CarryConfig = CarryConfig(), speed: float = 0.0) -> dict:
+                     cfg: CarryConfig = CarryConfig(), speed: float = 0.0, lift_bottom: float = LIFT_BOTTOM) -> dict:
     """Per-step r_G and its terms for an end state: box centre at ``box_x`` on the line to the
     target at ``distance`` (both from the box's start), ``lifted`` or resting, the hands on its
     grip points (``hands_on``) or let go; agent and box moving towards the target at ``speed``."""
     rest = make_object("box").rest_height  # scale 1: the easy config's 0.9-1.1 changes it by 10 %
-    bottom = np.array(LIFT_BOTTOM if lifted else 0.0)
+    bottom = np.array(lift_bottom if lifted else 0.0)
     obj = np.array([box_x, 0.0, rest + bottom])
     target = np.array([distance, 0.0, rest])
     quat = np.array([1.0, 0.0, 0.0, 0.0])
@@ -58,10 +58,12 @@ def end_state_reward(distance: float, box_x: float, lifted: bool, hands_on: bool
     r_carry = rewards.carry_reward(obj, target, quat, quat, is_lifted, cfg.near_radius)
     r_face = rewards.face_reward(stand, vel, heading, target, cfg.face_backward, near if cfg.face_done_near else None)
     r_speed = rewards.carry_speed_reward(obj, vel, target, is_lifted, near, cfg.target_speed)
+    r_put = rewards.put_reward(obj, target, bottom, near)
     r_g = rewards.task_reward(r_walk, r_held, r_lift, r_carry, r_face, cfg.face_weight, cfg.task_weights,
-                              r_speed, cfg.carry_speed_weight)
+                              r_speed, cfg.carry_speed_weight, r_put, cfg.put_weight)
     return {"r_G": float(r_g), "walk": float(r_walk), "held": float(r_held), "lift": float(r_lift),
-            "carry": float(r_carry), "face": float(r_face), "speed": float(r_speed), "near": bool(near)}
+            "carry": float(r_carry), "face": float(r_face), "speed": float(r_speed), "put": float(r_put),
+            "near": bool(near)}
 
 
 STATES = (  # name → (box_x, lifted, hands_on, moving at v*) for target distance d
@@ -83,6 +85,9 @@ def main() -> None:
     ap.add_argument("--face-weight", type=float, default=0.0, help="r_face's weight (config face_weight)")
     ap.add_argument("--carry-speed-weight", type=float, default=0.0,
                     help="r_carry_speed's weight (config carry_speed_weight)")
+    ap.add_argument("--put-weight", type=float, default=0.0, help="r_put's weight (config put_weight)")
+    ap.add_argument("--lift-bottom", type=float, default=LIFT_BOTTOM,
+                    help="the lifted box's lowest corner above the floor, m (a carry holds it 0.4-0.8 m up)")
     ap.add_argument("--face-done-near", action="store_true", help="r_face 1 near the target (config face_done_near)")
     args = ap.parse_args()
     bad = [d for d in args.distances if not np.isfinite(d) or d <= 0]
@@ -90,20 +95,21 @@ def main() -> None:
         ap.error(f"--distances must be positive metres, got {bad}")
     try:
         cfg = CarryConfig(face_weight=args.face_weight, carry_speed_weight=args.carry_speed_weight,
-                          face_done_near=args.face_done_near)
+                          face_done_near=args.face_done_near, put_weight=args.put_weight)
     except ValueError as e:
         ap.error(str(e))
     print(f"per-step r_G of each end state, face_weight {cfg.face_weight:g}, carry_speed_weight "
-          f"{cfg.carry_speed_weight:g}, face_done_near {cfg.face_done_near} (terms walk / held / lift / carry / face / carry speed; * = box near the target)")
+          f"{cfg.carry_speed_weight:g}, put_weight {cfg.put_weight:g}, face_done_near {cfg.face_done_near}, lifted box "
+          f"{args.lift_bottom:g} m up (terms walk / held / lift / carry / face / carry speed / put; * = box near the target)")
     print("| target distance m | " + " | ".join(name for name, _ in STATES) + " |")
     print("|---|" + "---|" * len(STATES))
     for d in args.distances:
         cells = []
         for _, state in STATES:
             box_x, lifted, hands_on, *moving = state(d)
-            r = end_state_reward(d, box_x, lifted, hands_on, cfg, cfg.target_speed if moving else 0.0)
+            r = end_state_reward(d, box_x, lifted, hands_on, cfg, cfg.target_speed if moving else 0.0, args.lift_bottom)
             cells.append(f"{r['r_G']:.3f}{'*' if r['near'] else ''} ({r['walk']:.2f}/{r['held']:.2f}/"
-                         f"{r['lift']:.2f}/{r['carry']:.2f}/{r['face']:.2f}/{r['speed']:.2f})")
+                         f"{r['lift']:.2f}/{r['carry']:.2f}/{r['face']:.2f}/{r['speed']:.2f}/{r['put']:.2f})")
         print(f"| {d:g} | " + " | ".join(cells) + " |")
 
 

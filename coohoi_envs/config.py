@@ -102,6 +102,9 @@ class CarryConfig:
     # r_carry_speed's weight: the lifted object's speed towards the target (not in SPEC §5, whose
     # carry terms barely pay carrying over holding in place; 0 = SPEC's r_G; reported either way)
     carry_speed_weight: float = 0.0
+    # r_put's weight: the object lowered onto its target while near it (not in SPEC §5, where holding
+    # it up near the target pays 0.93 a step against 1 for placing it; 0 = SPEC's r_G)
+    put_weight: float = 0.0
     # r_face is 1 while the object is near its target (as r_carry_speed is). False: SPEC §5's r_face,
     # which, weighted, pays walking about with the box near the target over putting it down there
     face_done_near: bool = False
@@ -197,7 +200,7 @@ class CarryConfig:
             raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
-                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "near_radius",
+                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "near_radius",
                      "fall_root_height"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -210,9 +213,9 @@ class CarryConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if not sum(w) + self.face_weight + self.carry_speed_weight > 0:
-            raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r} and carry_speed_weight="
-                             f"{self.carry_speed_weight!r}: some weight must be > 0")
+        if not sum(w) + self.face_weight + self.carry_speed_weight + self.put_weight > 0:
+            raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r}, carry_speed_weight="
+                             f"{self.carry_speed_weight!r} and put_weight={self.put_weight!r}: some weight must be > 0")
         if not isinstance(self.termination_grace_steps, int) or self.termination_grace_steps < 0:
             raise ValueError(f"termination_grace_steps must be an int >= 0, got {self.termination_grace_steps!r}")
         if self.render_mode not in RENDER_MODES:

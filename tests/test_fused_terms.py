@@ -90,6 +90,7 @@ CONFIGS = {
     "held_sharpness": CarryConfig(held_sharpness=0.2),
     "carry_speed_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3),
     "face_done_near": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True),
+    "put_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True, put_weight=1.0),
 }
 
 
@@ -105,6 +106,8 @@ def test_compiled_terms_equal_the_numpy_terms(name):
     # r_carry_speed of the carried box: exp(-2 (1 - 0.6)^2); 1 where near (worlds 0, 1, 5)
     np.testing.assert_allclose(got.terms["reward_carry_speed"][2], np.exp(-2 * 0.4**2), rtol=1e-9)
     assert got.terms["reward_carry_speed"][[0, 1, 5]].min() == 1.0
+    # r_put: 0 for the carried box away from its target (world 2), positive where near
+    assert got.terms["reward_put"][2].max() == 0.0 and got.terms["reward_put"][[0, 1, 5]].min() > 0.0
     # r_face where near (worlds 0, 1, 5): 1 with face_done_near; without it some agent there scores < 1
     face_near = got.terms["reward_face"][[0, 1, 5]]
     assert face_near.min() == 1.0 if core.cfg.face_done_near else face_near.max() < 1.0

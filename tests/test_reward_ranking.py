@@ -67,3 +67,17 @@ def test_the_cpu_curriculum_presets_weights_keep_the_ranking():
     rows = {row["episode"]: row for row in ranking_table(num_draws=200, seed=0, cfg=cfg)}
     means = [rows[k]["mean_r_G"] for k in EPISODE_TYPES]
     assert all(a < b for a, b in zip(means, means[1:])), dict(zip(EPISODE_TYPES, means))
+
+
+def test_the_put_weight_keeps_the_ranking_and_pays_placing_over_holding_near():
+    """r_put (config put_weight; not in SPEC §5) keeps each stage paying more than the one before,
+    and widens placed's lead over carrying to near the target and holding the box up there."""
+    base = dataclasses.replace(CarryConfig(), face_weight=0.3, carry_speed_weight=0.4, face_done_near=True)
+    gaps = []
+    for cfg in (base, dataclasses.replace(base, put_weight=1.0)):
+        rows = {row["episode"]: row for row in ranking_table(num_draws=200, seed=0, cfg=cfg)}
+        means = [rows[k]["mean_r_G"] for k in EPISODE_TYPES]
+        assert all(a < b for a, b in zip(means, means[1:])), dict(zip(EPISODE_TYPES, means))
+        assert rows["lift in place"]["mean_r_G"] >= 1.2 * rows["hands on the box"]["mean_r_G"]
+        gaps.append(rows["placed"]["mean_r_G"] - rows["carry to near the target"]["mean_r_G"])
+    assert gaps[1] > 2 * gaps[0], gaps

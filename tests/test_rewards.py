@@ -125,6 +125,17 @@ def test_carry_speed_reward_pays_the_lifted_objects_speed_towards_the_target():
     assert rewards.carry_speed_reward(obj[0], vel[0], target[0], True, False, target_speed=0.6) == 1.0
 
 
+def test_put_reward_pays_lowering_the_object_onto_its_target_while_near():
+    obj = np.array([[0.0, 0.0, 0.7], [0.0, 0.0, 0.5], [0.0, 0.0, 0.25], [0.3, 0.0, 0.25], [0.0, 0.0, 0.7]])
+    target = np.tile([0.0, 0.0, 0.25], (5, 1))
+    bottom = np.array([0.45, 0.25, 0.0, 0.0, 0.45])
+    near = np.array([True, True, True, True, False])
+    r = rewards.put_reward(obj, target, bottom, near)
+    np.testing.assert_allclose(r, [math.exp(-5 * 0.45**2), math.exp(-5 * 0.25**2), 1.0, math.exp(-10 * 0.09), 0.0])
+    assert r[0] < r[1] < r[2]  # every centimetre lower pays, from carry height down
+    assert r[3] < r[2]  # set down off the target's centre: less
+
+
 def test_task_reward_weights_and_range():
     r = rewards.task_reward(np.array(1.0), np.array(0.5), np.array(0.2), np.array(0.6))
     assert r == pytest.approx((0.3 * 1 + 0.4 * 0.5 + 0.2 * 0.2 + 0.5 * 0.6) / 1.4)
@@ -139,6 +150,9 @@ def test_task_reward_weights_and_range():
     speed = rewards.task_reward(1.0, 0.5, 0.2, 0.6, 1.0, 0.6, r_carry_speed=0.5, carry_speed_weight=0.4)
     assert speed == pytest.approx((0.3 + 0.2 + 0.04 + 0.3 + 0.6 + 0.2) / 2.4)
     assert rewards.task_reward(*np.ones(4), 1.0, 0.3, r_carry_speed=1.0, carry_speed_weight=0.4) == pytest.approx(1.0)
+    put = rewards.task_reward(1.0, 0.5, 0.2, 0.6, 1.0, 0.6, r_carry_speed=0.5, carry_speed_weight=0.4, r_put=0.25,
+                              put_weight=1.0)
+    assert put == pytest.approx((0.3 + 0.2 + 0.04 + 0.3 + 0.6 + 0.2 + 0.25) / 3.4)
 
 
 def test_rewards_batch_over_leading_dims():

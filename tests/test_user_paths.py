@@ -210,6 +210,6 @@ def test_resume_takes_the_stored_config_and_extends_total_frames(tiny_amp_run, t
 def test_stand_point_and_yaw_are_ranges_checked():
     for bad in (dict(object_yaw=(1.0, 0.0)), dict(stand_offset=-0.1), dict(success_radius=math.inf),
                 dict(held_sharpness=0.0), dict(held_sharpness=math.nan), dict(carry_speed_weight=-0.1),
-                dict(face_done_near="yes"), dict(use_stand_point=1)):
+                dict(put_weight=math.inf), dict(face_done_near="yes"), dict(use_stand_point=1)):
         with pytest.raises(ValueError, match=next(iter(bad))):
             CarryConfig(**bad)

@@ -146,10 +146,12 @@ def episode_terms(kind: str, draws: EasyDraws, cfg: CarryConfig = CarryConfig(),
                                            near if cfg.face_done_near else None),
         "reward_carry_speed": rewards.carry_speed_reward(obj_pos, np.gradient(obj_pos, dt, axis=1), target, lifted,
                                                          near, cfg.target_speed),
+        "reward_put": rewards.put_reward(obj_pos, target, bottom, near),
     }
     terms["reward"] = rewards.task_reward(terms["reward_walk"], terms["reward_held"], terms["reward_lift"],
                                           terms["reward_carry"], terms["reward_face"], cfg.face_weight, cfg.task_weights,
-                                          terms["reward_carry_speed"], cfg.carry_speed_weight)
+                                          terms["reward_carry_speed"], cfg.carry_speed_weight,
+                                          terms["reward_put"], cfg.put_weight)
     return terms
 
 

@@ -43,7 +43,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS, F_FACE_NEAR = range(8)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED) = range(18)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT) = range(19)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -59,7 +59,7 @@ def pack_config(cfg) -> Settings:
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
                        *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
-                       cfg.carry_speed_weight],
+                       cfg.carry_speed_weight, cfg.put_weight],
                       dtype=np.float64)
     return Settings(flags=flags, params=params)
 
@@ -132,7 +132,7 @@ def carry_terms(worlds: np.ndarray, st: SimState, ix: SimIndex, ep: Episode, cfg
     """Fill ``out`` (rows = ``worlds``) from the simulator state ``st`` (``SimState``) of those
     worlds, laid out as ``ix`` (``SimIndex``) says, and their episode draws ``ep`` (``Episode``).
 
-    out.obs (n, A, D) float32, amp (n, A, 105) float32, terms (5, n, A) float64 in
+    out.obs (n, A, D) float32, amp (n, A, 105) float32, terms (7, n, A) float64 in
     ``core.TERM_NAMES`` order, reward (n, A) float32; per world terminated / reason / truncated /
     success / distance and bottom (the object's lowest-corner height b); per agent the stage
     inputs stand_distance (root to the walk target, xy), root_speed and grip_distance (the
@@ -163,7 +163,7 @@ def _carry_terms(worlds, with_rewards,
     use_stand, whole, observe_mass = flags[F_USE_STAND], flags[F_WHOLE_OBJECT], flags[F_OBSERVE_MASS]
     offset = params[P_STAND_OFFSET]
     w_total = (params[P_W_WALK] + params[P_W_HELD] + params[P_W_LIFT] + params[P_W_CARRY] + params[P_W_FACE]
-               + params[P_W_SPEED])
+               + params[P_W_SPEED] + params[P_W_PUT])
     verts, held, frame, stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
     t_verts, t_held, t_frame, t_stand, tm = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(9)
     s_verts, s_held, s_frame, s_stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
@@ -340,13 +340,16 @@ def _carry_terms(worlds, with_rewards,
         if lifted and not near:
             ux, uy, _ = _unit_xy(-dx, -dy, 1e-9)
             r_cspeed = _speed_score(ux * ov[0] + uy * ov[1], params[P_TARGET_SPEED])
+        # r_put: the object lowered onto its target while near it (rewards.put_reward)
+        r_put = math.exp(-10.0 * dist_xy * dist_xy - 5.0 * b * b) if near else 0.0
         total = 0.0
         for a in range(A):
             terms[2, r, a] = r_lift
             terms[3, r, a] = r_carry
             terms[5, r, a] = r_cspeed
+            terms[6, r, a] = r_put
             rg[a] = (rg[a] + params[P_W_LIFT] * r_lift + params[P_W_CARRY] * r_carry
-                     + params[P_W_SPEED] * r_cspeed) / w_total
+                     + params[P_W_SPEED] * r_cspeed + params[P_W_PUT] * r_put) / w_total
             total += rg[a]
         for a in range(A):
             out.reward[r, a] = total / A if flags[F_SHARED] else rg[a]

@@ -146,6 +146,18 @@ def carry_speed_reward(
     return np.where(np.asarray(near, dtype=bool), 1.0, r)
 
 
+def put_reward(object_pos: np.ndarray, target_pos: np.ndarray, bottom_height: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """r_put: exp(-10 e_xy^2 - 5 b^2) while the object is near its target, else 0: the object's xy
+    error to the target and its lowest corner's height b, so that lowering it there pays at every
+    height (r_lift is 1 near the target at any height, and c_near / c_put pay the put-down only
+    0.07 a step over holding the box up there: benchmarks/carry_incentive.py). Not in SPEC §5.
+    Reported in ``info``; its weight in r_G is ``put_weight`` (0 by default).
+    """
+    exy2 = np.sum((target_pos - object_pos)[..., :2] ** 2, axis=-1)
+    r = np.exp(-10.0 * exy2 - 5.0 * np.asarray(bottom_height) ** 2)
+    return np.where(np.asarray(near, dtype=bool), r, 0.0)
+
+
 def task_reward(
     r_walk: np.ndarray,
     r_held: np.ndarray,
@@ -156,15 +168,17 @@ def task_reward(
     weights: tuple[float, float, float, float] = TASK_WEIGHTS,
     r_carry_speed: np.ndarray = 0.0,
     carry_speed_weight: float = 0.0,
+    r_put: np.ndarray = 0.0,
+    put_weight: float = 0.0,
 ) -> np.ndarray:
-    """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face + w_cs r_carry_speed)
-    / (1.4 + w_face + w_cs).
+    """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face + w_cs r_carry_speed
+    + w_put r_put) / (1.4 + w_face + w_cs + w_put).
 
     ``weights`` are the walk, held, lift and carry weights (SPEC §5's by default); the sum of
-    all weights normalises r_G into [0, 1]. With ``carry_speed_weight`` 0 (the default) this is
-    SPEC §5's r_G.
+    all weights normalises r_G into [0, 1]. With ``carry_speed_weight`` and ``put_weight`` 0 (the
+    defaults) this is SPEC §5's r_G.
     """
     w_walk, w_held, w_lift, w_carry = weights
-    total = w_walk + w_held + w_lift + w_carry + face_weight + carry_speed_weight
+    total = w_walk + w_held + w_lift + w_carry + face_weight + carry_speed_weight + put_weight
     return (w_walk * r_walk + w_held * r_held + w_lift * r_lift + w_carry * r_carry + face_weight * r_face
-            + carry_speed_weight * r_carry_speed) / total
+            + carry_speed_weight * r_carry_speed + put_weight * r_put) / total
