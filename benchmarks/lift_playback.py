@@ -4,19 +4,23 @@ A diagnostic for the lift from the floor (grip starts lifted 0 % in every traine
 worlds start from ``grip`` starts (the pick-up clip's grip frame, box on the floor) on the easy
 aligned layout, and their PD targets follow the clip's joint angles from the grip frame to the
 top of the lift (``lift_frames``) at ``--speed`` clip frames per control step, then hold the last
-frame. ``--speed 0`` holds the grip pose (the "hold the start pose" reference). Printed per speed:
+frame. ``--speed 0`` holds the start pose (the "hold the start pose" reference). Printed per speed:
 the box bottom's highest point (mean over worlds, before any fall), % of worlds whose bottom rose
 above 5 cm (SPEC §5's lifted) and above 10 cm, % that fell, and % still holding the box lifted at
 the end. If open-loop targets lift, the clip is a usable prior for a learnt lift (e.g. behaviour
 cloning of its targets); if they topple the humanoid, the lift needs closed-loop balance.
 ``--lookaheads`` adds rows for the state-indexed rule of the lift prior's "state" phase (target:
-the clip frame nearest the current joint pose, L frames on), ``--policy`` rows for trained policies (shipped names or policy files, deterministic) on the
+the clip frame nearest the current joint pose, L frames on; a negative L reads the lift backwards,
+the put-down prior's rule), ``--start holding`` or ``put_down`` plays the same rows from those
+starts instead of grip starts (the box in the hands; "down at the end" and "success" say whether
+a rule sets it down, and onto its target), ``--policy`` rows for trained policies (shipped names or policy files, deterministic) on the
 same starts, scored the same way. ``--trace K`` adds, under each row, the course of the lift every
 K steps: the bottom's mean height and % above 5 cm, the root's height, the hands' mean depth below the box's top
 face and their squeeze (how far the hand spheres sink into the faces they press, along the axis
 the hands are apart on; ≤ 0 is no squeeze), in the box's own frame, over the worlds not fallen.
 
     PYTHONPATH=$PWD python benchmarks/lift_playback.py --worlds 64 --speeds 0 0.5 1 [--lookaheads 3 4 5] [--policy FILE ...]
+    PYTHONPATH=$PWD python benchmarks/lift_playback.py --start holding --speeds 0 --lookaheads 0 -2 -4 -8
 """
 
 from __future__ import annotations
@@ -53,13 +57,16 @@ def hands_on_box(core) -> tuple[np.ndarray, np.ndarray]:
     return (half[:, 2:3] - local[..., 2]).mean(axis=1), squeeze.mean(axis=1)
 
 
+START_CHOICES = ("grip", "holding", "put_down")
+
+
 def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, lookahead: int | None = None,
-             noise: float = 0.0, trace: int = 0) -> dict:
+             noise: float = 0.0, trace: int = 0, start: str = "grip") -> dict:
     """Play the clip's lift at ``speed`` frames a step (or ``policy``, or the nearest frame + ``lookahead``)
-    from grip starts; figures over ``worlds``."""
+    from ``start`` starts; figures over ``worlds``."""
     env_kwargs = policy.env_kwargs if policy is not None else PRESETS["easy_aligned"]
-    core = CarryCore(CarryConfig(**dict(env_kwargs, start_mix={"grip": 1.0}, termination_grace_steps=0)),
-                     num_worlds=worlds, seed=seed)
+    core = CarryCore(CarryConfig(**dict(env_kwargs, start_mix={start: 1.0}, termination_grace_steps=0,
+                                        max_episode_steps=max(steps + 1, 2))), num_worlds=worlds, seed=seed)
     core.reset()
     res = core.compute(rewards=False)
     grip, top = lift_frames(core.motions)
@@ -75,7 +82,7 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
         if policy is not None:
             with torch.no_grad():
                 actions = policy(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
-        elif prior is not None:  # the lift prior's own "state" targets (its mask is all grip starts here)
+        elif prior is not None:  # the lift prior's own "state" targets (whatever its mask says)
             actions = prior.targets(torch.as_tensor(core.start_type, dtype=torch.float32), torch.full((worlds,), float(t)),
                                     torch.as_tensor(res.amp_obs[:, 0], dtype=torch.float32))[0].double().numpy()
         elif speed == 0:
@@ -95,9 +102,11 @@ def playback(speed: float, worlds: int, steps: int, seed: int, policy=None, look
             course.append((t + 1, float(b[up].mean()), float(np.mean(b[up] >= LIFTED_BOTTOM)), float(root_z[up].mean()),
                            float(below_top[up].mean()), float(squeeze[up].mean())))
     end_lifted = (~fell) & (bottom_height(core) >= LIFTED_BOTTOM)
+    success = (~fell) & (res.distance < core.cfg.success_radius)
     return {"max_bottom": float(best.mean()), "lifted": float(np.mean(best >= LIFTED_BOTTOM)),
             "above_10cm": float(np.mean(best >= 0.10)), "fell": float(fell.mean()),
-            "held_at_end": float(end_lifted.mean()), "frames": top - grip, "course": course}
+            "held_at_end": float(end_lifted.mean()), "down_at_end": float(np.mean((~fell) & ~end_lifted)),
+            "success": float(success.mean()), "frames": top - grip, "course": course}
 
 
 def main(argv=None) -> int:
@@ -105,12 +114,15 @@ def main(argv=None) -> int:
     ap.add_argument("--worlds", type=int, default=64)
     ap.add_argument("--steps", type=int, default=150, help="control steps per world (5 s at 30 Hz)")
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.0, 0.5, 1.0],
-                    help="clip frames per control step (0 = hold the grip pose)")
+                    help="clip frames per control step (0 = hold the start pose)")
     ap.add_argument("--seed", type=int, default=3000)
+    ap.add_argument("--start", choices=START_CHOICES, default="grip",
+                    help="start type of every world (grip: box on the floor; holding, put_down: box in the hands)")
     ap.add_argument("--noise", type=float, default=0.0,
                     help="Gaussian noise std (action units) added to every clip-speed row's actions each step")
     ap.add_argument("--lookaheads", type=int, nargs="*", default=[],
-                    help="rows for the nearest clip frame + L as targets (the lift prior's 'state' phase)")
+                    help="rows for the nearest clip frame + L as targets (the lift prior's 'state' phase; "
+                         "negative: L frames back, the put-down prior's)")
     ap.add_argument("--trace", type=int, default=0, metavar="K",
                     help="also print each row's course every K steps (bottom, hands below the top face, squeeze)")
     ap.add_argument("--policy", nargs="*", default=[], metavar="NAME_OR_FILE",
@@ -122,8 +134,6 @@ def main(argv=None) -> int:
         ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
     if args.trace < 0:
         ap.error(f"--trace {args.trace}: a step interval, >= 0 (0: no course)")
-    if any(L < 0 for L in args.lookaheads):
-        ap.error(f"--lookaheads {args.lookaheads}: lookaheads are clip frames, >= 0")
     policies = []
     for name in args.policy:
         try:
@@ -133,22 +143,27 @@ def main(argv=None) -> int:
 
     def row(label: str, r: dict) -> None:
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "
-              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} |", flush=True)
+              f"{100 * r['fell']:.1f} | {100 * r['held_at_end']:.1f} | {100 * r['down_at_end']:.1f} | "
+              f"{100 * r['success']:.1f} |", flush=True)
         if r["course"]:
             print("|   course: " + "; ".join(f"t{t} b {bm:.3f} m, {100 * up:.0f} % up, root {rz:.2f} m, hands {dt:.2f} m "
                                             f"below the top, squeeze {1e3 * sq:.0f} mm"
-                                            for t, bm, up, rz, dt, sq in r["course"]) + " | | | | | |")
+                                            for t, bm, up, rz, dt, sq in r["course"]) + " | | | | | | | |")
 
-    print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % |")
-    print("|---|---|---|---|---|---|")
+    print(f"{args.worlds} {args.start} starts, {args.steps} control steps")
+    print("| targets | max bottom height m (mean) | lifted ≥ 5 cm % | ≥ 10 cm % | fell % | lifted at the end % | "
+          "up, box down at the end % | success at the end % |")
+    print("|---|---|---|---|---|---|---|---|")
     for s in args.speeds:
-        r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise, trace=args.trace)
-        label = "hold the grip pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
+        r = playback(s, args.worlds, args.steps, args.seed, noise=args.noise, trace=args.trace, start=args.start)
+        label = "hold the start pose" if s == 0 else f"clip lift ({r['frames']} frames) at ×{s:g} speed"
         row(label + (f", noise σ {args.noise:g}" if s > 0 and args.noise > 0 else ""), r)
     for L in args.lookaheads:
-        row(f"nearest clip frame + {L}", playback(0.0, args.worlds, args.steps, args.seed, lookahead=L, trace=args.trace))
+        row(f"nearest clip frame {L:+d}", playback(0.0, args.worlds, args.steps, args.seed, lookahead=L, trace=args.trace,
+                                                  start=args.start))
     for name, pol in policies:
-        row(f"policy {name} (deterministic)", playback(0.0, args.worlds, args.steps, args.seed, policy=pol, trace=args.trace))
+        row(f"policy {name} (deterministic)", playback(0.0, args.worlds, args.steps, args.seed, policy=pol, trace=args.trace,
+                                                       start=args.start))
     return 0
 
 

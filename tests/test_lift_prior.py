@@ -9,7 +9,7 @@ pytest.importorskip("torchrl")
 
 from coohoi_baselines.amp.config import preset  # noqa: E402
 from coohoi_baselines.amp.lift_prior import GRIP_CODE, LiftPrior, lift_prior_loss  # noqa: E402
-from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY, AmpTrainer  # noqa: E402
+from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY, PUT_MASK_KEY, AmpTrainer  # noqa: E402
 from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.humanoid import action_map  # noqa: E402
@@ -134,3 +134,75 @@ def test_the_curriculum_preset_is_the_shipped_policys_run():
     cfg = preset("cpu-curriculum")
     assert cfg.lift_prior_coeff == 1.0 and cfg.lift_prior_phase == "state" and cfg.lift_prior_steps == 60
     assert cfg.curriculum.widen_reached == 0.3
+
+
+PUT_ENV = dict(PRESETS["easy_aligned"], start_mix={"put_down": 0.5, "grip": 0.5}, max_episode_steps=6)
+
+
+def test_put_down_prior_reads_the_lift_backwards_on_rows_near_the_target():
+    prior = LiftPrior.put_down(GRIP_ENV, lookback=2)
+    F = prior.table.shape[0]
+    amp = torch.zeros(3, 105)
+    amp[:, AMP_JOINT_FEATURES] = prior.features[[0, 10, F - 1]]
+    near = torch.tensor([True, False, True])
+    action, mask = prior.targets(torch.zeros(3), torch.tensor([0.0, 5.0, 900.0]), amp, near)
+    assert mask.tolist() == [True, False, True]  # near rows at any step, whatever their start type
+    torch.testing.assert_close(action, prior.table[[0, 8, F - 3]])  # 2 frames back, held at the grip frame
+    with pytest.raises(ValueError, match="near flags"):
+        prior.targets(torch.zeros(3), torch.zeros(3), amp)
+    with pytest.raises(ValueError, match="rows"):
+        LiftPrior(prior.table, 1.0, 60, prior.features, rows="far")
+
+
+def test_put_down_prior_as_pd_targets_sets_the_box_down_from_a_carry():
+    """A physics check (SPEC §8's kind): from holding starts, the box 0.7 m up in a carry pose, the
+    prior's targets set the box on the floor without a fall, where holding the start pose falls."""
+    from coohoi_envs.core import REASONS
+    from coohoi_envs.starts.builders import LIFTED_BOTTOM, bottom_height
+
+    prior = LiftPrior.put_down(GRIP_ENV, lookback=2)
+    kw = dict(PRESETS["easy_aligned"], start_mix={"holding": 1.0}, termination_grace_steps=0)
+    results = {}
+    for rule in ("prior", "hold"):
+        core = CarryCore(CarryConfig(**kw), num_worlds=8, seed=5)
+        core.reset()
+        res = core.compute(rewards=False)
+        assert (bottom_height(core) > 0.4).all()
+        pose = core.dof_pos()[:, 0].copy()
+        fell = np.zeros(8, bool)
+        for _ in range(150):
+            if rule == "prior":
+                amp = torch.as_tensor(res.amp_obs[:, 0], dtype=torch.float32)
+                a = prior.targets(torch.zeros(8), torch.zeros(8), amp, torch.ones(8, dtype=torch.bool))[0].double().numpy()
+            else:
+                a = action_map().actions(pose)
+            res = core.step(a[:, None])
+            fell |= res.reason == REASONS.index("fall")
+        results[rule] = float(np.mean(~fell & (bottom_height(core) < LIFTED_BOTTOM)))
+    assert results["prior"] >= 0.75 and results["hold"] <= 0.25, results
+
+
+def _one_put_iteration(coeff):
+    tr = AmpTrainer(preset("tiny", env_kwargs=dict(PUT_ENV), seed=3, put_prior_coeff=coeff), None)
+    try:
+        td = tr._rollout()[0] if coeff > 0 else None
+        mask_share = float(td.get(PUT_MASK_KEY).float().mean()) if td is not None else None
+        return tr.iteration(), mask_share
+    finally:
+        tr.close()
+
+
+def test_trainer_adds_and_logs_the_put_down_prior_near_the_target():
+    m, share = _one_put_iteration(1.0)
+    # put-down starts begin near the target, grip starts 1-3 m from it: about half the rows
+    assert 0.2 < share < 0.8
+    assert m["ppo/loss_put_prior"] > 0 and np.isfinite(m["ppo/loss_put_prior"])
+    m0, _ = _one_put_iteration(0.0)
+    assert "ppo/loss_put_prior" not in m0
+
+
+def test_put_prior_bad_values_are_refused():
+    for field, bad in (("put_prior_coeff", -1.0), ("put_prior_coeff", float("nan")), ("put_prior_lookback", -1),
+                       ("put_prior_lookback", 1.5)):
+        with pytest.raises(ValueError, match=field):
+            preset("tiny", **{field: bad})

@@ -7,6 +7,7 @@ checkpoint as ``asdict(cfg)`` and rebuilt with ``AmpConfig.from_dict``.
 from __future__ import annotations
 
 import ast
+import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Optional, Sequence
 
@@ -60,6 +61,11 @@ class AmpConfig:
     lift_prior_lookahead: int = 4
     lift_prior_speed: float = 1.0
     lift_prior_steps: int = 60
+    # the same clip read backwards as a put-down prior (LiftPrior.put_down): weight of the loss
+    # pulling the means, on steps whose object is near its target, towards the lift frame nearest
+    # the current pose put_prior_lookback frames back towards the grip frame; 0 switches it off
+    put_prior_coeff: float = 0.0
+    put_prior_lookback: int = 2
     normalize_advantage: bool = True
     normalize_value: bool = True
     # AMP (paper appendix; ASE defaults where the paper is silent)
@@ -171,6 +177,10 @@ class AmpConfig:
             raise ValueError(f"lift_prior_lookahead must be an int >= 0 (clip frames), got {self.lift_prior_lookahead!r}")
         if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
+        if not isinstance(self.put_prior_coeff, (int, float)) or not (self.put_prior_coeff >= 0 and math.isfinite(self.put_prior_coeff)):
+            raise ValueError(f"put_prior_coeff must be a finite number >= 0, got {self.put_prior_coeff!r}")
+        if not isinstance(self.put_prior_lookback, int) or self.put_prior_lookback < 0:
+            raise ValueError(f"put_prior_lookback must be an int >= 0 (clip frames), got {self.put_prior_lookback!r}")
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:
             raise ValueError(f"amp_replay_keep_prob must be in [0, 1], got {self.amp_replay_keep_prob!r}")
         if self.adam_impl not in ADAM_IMPLS:

@@ -22,6 +22,14 @@ Which frame k, by ``phase`` (``PHASES``):
 
 PPO's own objective stays; the trainer weights this term by ``lift_prior_coeff`` (0: off). Sum
 over dims and mean over rows, as the action-bounds loss.
+
+The same table read backwards is a **put-down prior** (``LiftPrior.put_down``; the trainer's
+``put_prior_coeff``): on the rows whose object is near its target (``rows="near_target"``), the
+"state" phase with a negative lookahead, the clip frame nearest the current pose ``L`` frames
+back towards the grip frame. Played as PD targets from holding starts (a carry pose, the box
+0.7 m up) with ``L`` = 2 it sets the box on the floor in 97 % of 64 worlds, 3 % falling, where
+holding the start pose falls in 89 % (``benchmarks/lift_playback.py --start holding --speeds 0
+--lookaheads -2``).
 """
 
 from __future__ import annotations
@@ -50,11 +58,14 @@ class LiftPrior:
     steps: int  # episode steps from the start the prior covers
     features: Optional[torch.Tensor] = None  # (F, 52) the frames' AMP joint features ("state" phase)
     phase: str = "state"
-    lookahead: int = 4  # frames past the nearest ("state" phase)
+    lookahead: int = 4  # frames past the nearest ("state" phase); negative: back towards the grip frame
+    rows: str = "grip_start"  # which rows it applies to (ROWS)
 
     def __post_init__(self) -> None:
         if self.phase not in PHASES:
             raise ValueError(f"lift prior phase {self.phase!r}: choose one of {sorted(PHASES)}")
+        if self.rows not in ROWS:
+            raise ValueError(f"lift prior rows {self.rows!r}: choose one of {sorted(ROWS)}")
         if self.phase == "state" and self.features is None:
             raise ValueError("the 'state' lift prior phase needs the clip frames' AMP joint features")
 
@@ -69,13 +80,22 @@ class LiftPrior:
         return cls(as_t(actions), float(speed), int(steps), as_t(library.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]),
                    phase, int(lookahead))
 
+    @classmethod
+    def put_down(cls, env_kwargs: Mapping[str, Any], lookback: int = 2, device: Any = "cpu") -> "LiftPrior":
+        """The put-down prior: the lift read backwards ("state" phase, ``lookback`` frames towards the
+        grip frame) on the rows whose object is near its target, at any episode step."""
+        lift = cls.from_env_kwargs(env_kwargs, device=device, phase="state", lookahead=-int(lookback))
+        return cls(lift.table, lift.speed, 2**62, lift.features, "state", -int(lookback), "near_target")
+
     def targets(self, start_type: torch.Tensor, episode_step: torch.Tensor,
-                amp_frame: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
-        """(actions (..., 28), mask (...) bool) for rows with these start codes, episode steps and
-        current AMP frames (..., 105; the "state" phase reads them)."""
+                amp_frame: Optional[torch.Tensor] = None,
+                near: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """(actions (..., 28), mask (...) bool) for rows with these start codes, episode steps,
+        current AMP frames (..., 105; the "state" phase reads them) and near flags (the object
+        near its target; the "near_target" rows read them)."""
         t = episode_step.round().long().clamp_min(0)
         frame = PHASES[self.phase](self, t, amp_frame).clamp(0, self.table.shape[0] - 1)
-        mask = (start_type.round().long() == GRIP_CODE) & (t < self.steps)
+        mask = ROWS[self.rows](start_type, t, near) & (t < self.steps)
         return self.table[frame], mask
 
 
@@ -96,6 +116,21 @@ PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Optional[torch.Tensor]], to
     "time": _time_phase, "state": _state_phase}
 
 
+def _grip_start_rows(start_type: torch.Tensor, t: torch.Tensor, near: Optional[torch.Tensor]) -> torch.Tensor:
+    return start_type.round().long() == GRIP_CODE
+
+
+def _near_target_rows(start_type: torch.Tensor, t: torch.Tensor, near: Optional[torch.Tensor]) -> torch.Tensor:
+    if near is None:
+        raise ValueError("the 'near_target' prior rows need the rows' near flags")
+    return near.bool()
+
+
+# which rows a prior covers: name → (start codes, episode steps, near flags) → mask
+ROWS: dict[str, Callable[[torch.Tensor, torch.Tensor, Optional[torch.Tensor]], torch.Tensor]] = {
+    "grip_start": _grip_start_rows, "near_target": _near_target_rows}
+
+
 def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """Σ over the last dim of (loc − target)², mean over the rows where ``mask`` holds (0 if none)."""
     m = mask.to(loc.dtype)
@@ -103,4 +138,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "PHASES", "LiftPrior", "lift_prior_loss"]
+__all__ = ["GRIP_CODE", "PHASES", "ROWS", "LiftPrior", "lift_prior_loss"]

@@ -52,6 +52,9 @@ INFO = ("next", GROUP, "info")
 # the lift prior's per-step targets (amp/lift_prior.py), set on the batch when lift_prior_coeff > 0
 PRIOR_ACTION_KEY = (GROUP, "prior_action")
 PRIOR_MASK_KEY = (GROUP, "prior_mask")
+# the put-down prior's (LiftPrior.put_down), when put_prior_coeff > 0
+PUT_ACTION_KEY = (GROUP, "put_prior_action")
+PUT_MASK_KEY = (GROUP, "put_prior_mask")
 
 
 def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]:
@@ -198,6 +201,10 @@ class AmpTrainer:
             self.lift_prior = LiftPrior.from_env_kwargs(cfg.env_kwargs, cfg.lift_prior_speed, cfg.lift_prior_steps,
                                                         self.device, cfg.lift_prior_phase, cfg.lift_prior_lookahead)
             self._ppo_keys = sorted(set(self._ppo_keys) | {PRIOR_ACTION_KEY, PRIOR_MASK_KEY}, key=str)
+        self.put_prior = None
+        if getattr(cfg, "put_prior_coeff", 0.0) > 0:
+            self.put_prior = LiftPrior.put_down(cfg.env_kwargs, cfg.put_prior_lookback, self.device)
+            self._ppo_keys = sorted(set(self._ppo_keys) | {PUT_ACTION_KEY, PUT_MASK_KEY}, key=str)
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
         if cfg.collector == "ray":
@@ -282,6 +289,13 @@ class AmpTrainer:
                                                    td.get((GROUP, "info", "amp_obs")))
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
+        if self.put_prior is not None:  # the lift read backwards where the object is near its target
+            info = td.get((GROUP, "info"))
+            # r_put is reported whatever its weight and is positive exactly where the object is near
+            action, mask = self.put_prior.targets(info.get("start_type"), info.get("episode_step"),
+                                                  info.get("amp_obs"), info.get("reward_put") > 0)
+            td.set(PUT_ACTION_KEY, action)
+            td.set(PUT_MASK_KEY, mask)
 
         # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
         amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
@@ -450,7 +464,8 @@ class AmpTrainer:
     def _ppo_loss(self, mb: TensorDictBase) -> tuple[TensorDictBase, dict[str, torch.Tensor]]:
         """TorchRL's PPO loss terms on ``mb`` and the weighted extra terms on the Gaussian means the
         actor produced inside it: ``loss_bounds`` (off for coefficient 0 or a tanh-normal actor,
-        whose actions are bounded by construction) and ``loss_lift_prior`` (off for coefficient 0)."""
+        whose actions are bounded by construction), ``loss_lift_prior`` and ``loss_put_prior`` (each off
+        for coefficient 0)."""
         coeff = self.cfg.bounds_loss_coeff if self.cfg.net.distribution == "normal" else 0.0
         with self._autocast(), self.policy.recording_means() as means:
             out = self.loss(mb)
@@ -460,6 +475,9 @@ class AmpTrainer:
         if self.lift_prior is not None:
             extra["loss_lift_prior"] = self.cfg.lift_prior_coeff * lift_prior_loss(
                 means[-1], mb.get(PRIOR_ACTION_KEY), mb.get(PRIOR_MASK_KEY))
+        if self.put_prior is not None:
+            extra["loss_put_prior"] = self.cfg.put_prior_coeff * lift_prior_loss(
+                means[-1], mb.get(PUT_ACTION_KEY), mb.get(PUT_MASK_KEY))
         return out, extra
 
     def _optimise(self, loss: torch.Tensor, extra: dict[str, torch.Tensor], out: TensorDictBase,
