@@ -8,7 +8,7 @@ torch = pytest.importorskip("torch")
 pytest.importorskip("torchrl")
 
 from coohoi_baselines.amp.config import preset  # noqa: E402
-from coohoi_baselines.amp.lift_prior import GRIP_CODE, LiftPrior, lift_prior_loss  # noqa: E402
+from coohoi_baselines.amp.lift_prior import GRIP_CODE, LiftPrior, lift_prior_loss, near_target_rows  # noqa: E402
 from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY, PUT_MASK_KEY, AmpTrainer  # noqa: E402
 from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
@@ -194,15 +194,28 @@ def _one_put_iteration(coeff):
 
 def test_trainer_adds_and_logs_the_put_down_prior_near_the_target():
     m, share = _one_put_iteration(1.0)
-    # put-down starts begin near the target, grip starts 1-3 m from it: about half the rows
-    assert 0.2 < share < 0.8
+    # a put-down start's target is within 0.5 m of the box, uniformly in distance (0.2 m in
+    # 40 % of them); grip starts are 1-3 m from it
+    assert 0.05 < share < 0.5
     assert m["ppo/loss_put_prior"] > 0 and np.isfinite(m["ppo/loss_put_prior"])
     m0, _ = _one_put_iteration(0.0)
     assert "ppo/loss_put_prior" not in m0
 
 
+def test_near_target_rows_read_the_handles_distance_to_its_target_place_from_the_observation():
+    core = CarryCore(CarryConfig(**dict(PUT_ENV, start_mix={"put_down": 1.0})), num_worlds=16, seed=2)
+    core.reset()
+    obs = torch.as_tensor(core.compute(rewards=False).obs[:, 0])
+    # aligned layout: the box keeps the target's yaw, so the handle's offset is the object's
+    obj = core._xpos[:, core.idx.object_body, :2]
+    dist = np.linalg.norm(core.target_pos[:, :2] - obj, axis=1)
+    assert dist.max() < 0.5 and dist.min() < 0.2 < dist.max()
+    for radius in (0.2, 0.35):
+        np.testing.assert_array_equal(near_target_rows(obs, radius).numpy(), dist <= radius)
+
+
 def test_put_prior_bad_values_are_refused():
     for field, bad in (("put_prior_coeff", -1.0), ("put_prior_coeff", float("nan")), ("put_prior_lookback", -1),
-                       ("put_prior_lookback", 1.5)):
+                       ("put_prior_lookback", 1.5), ("put_prior_radius", 0.0), ("put_prior_radius", float("inf"))):
         with pytest.raises(ValueError, match=field):
             preset("tiny", **{field: bad})

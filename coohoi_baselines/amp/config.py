@@ -62,10 +62,13 @@ class AmpConfig:
     lift_prior_speed: float = 1.0
     lift_prior_steps: int = 60
     # the same clip read backwards as a put-down prior (LiftPrior.put_down): weight of the loss
-    # pulling the means, on steps whose object is near its target, towards the lift frame nearest
-    # the current pose put_prior_lookback frames back towards the grip frame; 0 switches it off
+    # pulling the means, on steps whose handle is within put_prior_radius (m, xy) of its place at
+    # the target, towards the lift frame nearest the current pose put_prior_lookback frames back
+    # towards the grip frame; 0 switches it off. The radius is SPEC §6's success radius: set down
+    # farther out (within near_radius, 0.5 m) the box misses it
     put_prior_coeff: float = 0.0
     put_prior_lookback: int = 2
+    put_prior_radius: float = 0.2
     normalize_advantage: bool = True
     normalize_value: bool = True
     # AMP (paper appendix; ASE defaults where the paper is silent)
@@ -179,6 +182,8 @@ class AmpConfig:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.put_prior_coeff, (int, float)) or not (self.put_prior_coeff >= 0 and math.isfinite(self.put_prior_coeff)):
             raise ValueError(f"put_prior_coeff must be a finite number >= 0, got {self.put_prior_coeff!r}")
+        if not isinstance(self.put_prior_radius, (int, float)) or not (math.isfinite(self.put_prior_radius) and self.put_prior_radius > 0):
+            raise ValueError(f"put_prior_radius must be a finite number > 0 (m), got {self.put_prior_radius!r}")
         if not isinstance(self.put_prior_lookback, int) or self.put_prior_lookback < 0:
             raise ValueError(f"put_prior_lookback must be an int >= 0 (clip frames), got {self.put_prior_lookback!r}")
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:

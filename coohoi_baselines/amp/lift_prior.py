@@ -24,8 +24,9 @@ PPO's own objective stays; the trainer weights this term by ``lift_prior_coeff``
 over dims and mean over rows, as the action-bounds loss.
 
 The same table read backwards is a **put-down prior** (``LiftPrior.put_down``; the trainer's
-``put_prior_coeff``): on the rows whose object is near its target (``rows="near_target"``), the
-"state" phase with a negative lookahead, the clip frame nearest the current pose ``L`` frames
+``put_prior_coeff``): on the rows whose handle is within a radius of its place at the target
+(``rows="near_target"``; ``near_target_rows`` reads it from the observation), the "state" phase
+with a negative lookahead, the clip frame nearest the current pose ``L`` frames
 back towards the grip frame. Played as PD targets from holding starts (a carry pose, the box
 0.7 m up) with ``L`` = 2 it sets the box on the floor in 97 % of 64 worlds, 3 % falling, where
 holding the start pose falls in 89 % (``benchmarks/lift_playback.py --start holding --speeds 0
@@ -44,7 +45,7 @@ from coohoi_envs.config import START_TYPES, CarryConfig
 from coohoi_envs.humanoid import action_map
 from coohoi_envs.motions import library_of
 from coohoi_envs.starts.builders import lift_frames
-from coohoi_envs.terms.observations import AMP_JOINT_FEATURES
+from coohoi_envs.terms.observations import AMP_JOINT_FEATURES, observation_layout
 
 GRIP_CODE = START_TYPES.index("grip")
 
@@ -83,7 +84,7 @@ class LiftPrior:
     @classmethod
     def put_down(cls, env_kwargs: Mapping[str, Any], lookback: int = 2, device: Any = "cpu") -> "LiftPrior":
         """The put-down prior: the lift read backwards ("state" phase, ``lookback`` frames towards the
-        grip frame) on the rows whose object is near its target, at any episode step."""
+        grip frame) on the rows near the target (``near_target_rows``), at any episode step."""
         lift = cls.from_env_kwargs(env_kwargs, device=device, phase="state", lookahead=-int(lookback))
         return cls(lift.table, lift.speed, 2**62, lift.features, "state", -int(lookback), "near_target")
 
@@ -131,6 +132,15 @@ ROWS: dict[str, Callable[[torch.Tensor, torch.Tensor, Optional[torch.Tensor]], t
     "grip_start": _grip_start_rows, "near_target": _near_target_rows}
 
 
+def near_target_rows(obs: torch.Tensor, radius: float, observe_mass: bool = False) -> torch.Tensor:
+    """(...,) bool: the observation's handle (its held point) within ``radius`` (m, xy) of where it
+    is at the target pose: ``handle_pos`` against ``target_pos``, both in the heading frame. With
+    the object at its target orientation this is the object's own xy distance to its target."""
+    layout = observation_layout(observe_mass)
+    d = obs[..., layout["handle_pos"]][..., :2] - obs[..., layout["target_pos"]][..., :2]
+    return d.square().sum(-1) <= radius * radius
+
+
 def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """Σ over the last dim of (loc − target)², mean over the rows where ``mask`` holds (0 if none)."""
     m = mask.to(loc.dtype)
@@ -138,4 +148,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "PHASES", "ROWS", "LiftPrior", "lift_prior_loss"]
+__all__ = ["GRIP_CODE", "PHASES", "ROWS", "LiftPrior", "lift_prior_loss", "near_target_rows"]

@@ -45,7 +45,7 @@ from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
-from .lift_prior import LiftPrior, lift_prior_loss
+from .lift_prior import LiftPrior, lift_prior_loss, near_target_rows
 
 CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
 INFO = ("next", GROUP, "info")
@@ -289,11 +289,12 @@ class AmpTrainer:
                                                    td.get((GROUP, "info", "amp_obs")))
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
-        if self.put_prior is not None:  # the lift read backwards where the object is near its target
+        if self.put_prior is not None:  # the lift read backwards where the handle is over its target place
             info = td.get((GROUP, "info"))
-            # r_put is reported whatever its weight and is positive exactly where the object is near
+            near = near_target_rows(td.get((GROUP, "observation")), cfg.put_prior_radius,
+                                    bool(cfg.env_kwargs.get("observe_mass", False)))
             action, mask = self.put_prior.targets(info.get("start_type"), info.get("episode_step"),
-                                                  info.get("amp_obs"), info.get("reward_put") > 0)
+                                                  info.get("amp_obs"), near)
             td.set(PUT_ACTION_KEY, action)
             td.set(PUT_MASK_KEY, mask)
 
