@@ -101,11 +101,13 @@ def test_bad_values_are_refused():
             preset("tiny", **{field: bad})
 
 
-def _one_iteration(coeff):
-    tr = AmpTrainer(preset("tiny", env_kwargs=dict(GRIP_ENV), seed=3, lift_prior_coeff=coeff), None)
+def _one_iteration(coeff, env=GRIP_ENV, field="lift_prior_coeff", mask_key=PRIOR_MASK_KEY):
+    """One tiny-preset iteration with the prior ``field`` at ``coeff``: its metrics, and the share
+    of the first rollout's rows the prior covers (None when off)."""
+    tr = AmpTrainer(preset("tiny", env_kwargs=dict(env), seed=3, **{field: coeff}), None)
     try:
         td = tr._rollout()[0] if coeff > 0 else None
-        mask_share = float(td.get(PRIOR_MASK_KEY).float().mean()) if td is not None else None
+        mask_share = float(td.get(mask_key).float().mean()) if td is not None else None
         return tr.iteration(), mask_share
     finally:
         tr.close()
@@ -183,13 +185,7 @@ def test_put_down_prior_as_pd_targets_sets_the_box_down_from_a_carry():
 
 
 def _one_put_iteration(coeff):
-    tr = AmpTrainer(preset("tiny", env_kwargs=dict(PUT_ENV), seed=3, put_prior_coeff=coeff), None)
-    try:
-        td = tr._rollout()[0] if coeff > 0 else None
-        mask_share = float(td.get(PUT_MASK_KEY).float().mean()) if td is not None else None
-        return tr.iteration(), mask_share
-    finally:
-        tr.close()
+    return _one_iteration(coeff, PUT_ENV, "put_prior_coeff", PUT_MASK_KEY)
 
 
 def test_trainer_adds_and_logs_the_put_down_prior_near_the_target():
