@@ -22,7 +22,7 @@ Prints each figure with the load average at that moment and the ratio training /
 exits 1 when the ratio is below ``--target`` (0.6, issue 15).
 
     python benchmarks/train_throughput.py [--preset cpu] [--workers 0] [--collect-ahead] [--iterations 12] [--rounds 3]
-        [--update-ab ROUNDS]
+        [--env-threads N] [--update-ab ROUNDS]
 """
 
 from __future__ import annotations
@@ -188,6 +188,9 @@ def main(argv=None) -> int:
     ap.add_argument("--collect-ahead", action="store_true",
                     help="collect_ahead: the next batch collected in a thread during the update")
     ap.add_argument("--num-envs", type=int, default=None, help="worlds (default: the preset's)")
+    ap.add_argument("--env-threads", type=int, default=0,
+                    help="the training env's physics threads (env_threads; 0: the env's default). The "
+                         "env-only rate keeps the env's default, the rate a user's env steps at")
     ap.add_argument("--iterations", type=int, default=12, help="timed iterations, over all rounds")
     ap.add_argument("--rounds", type=int, default=3, help="training blocks, with env-only measured between them")
     ap.add_argument("--warmup", type=int, default=3)
@@ -204,10 +207,14 @@ def main(argv=None) -> int:
             "env_kwargs": {**easy_env_kwargs(), **base.env_kwargs}}
     if args.num_envs:
         over["num_envs"] = args.num_envs
+    if args.env_threads < 0:
+        ap.error(f"--env-threads {args.env_threads} must be >= 0 (0: the env's default)")
+    over["env_threads"] = args.env_threads
     cfg = preset(args.preset, **over)
     print(f"# {cpu_name()}, {os.cpu_count()} CPUs ({len(os.sched_getaffinity(0))} usable), torch "
           f"{torch.__version__}, preset {args.preset} (bf16={cfg.bf16}, adam={cfg.adam_impl}), {cfg.num_envs} "
           f"worlds x horizon {cfg.horizon}, workers {args.workers}, collect_ahead {cfg.collect_ahead}, "
+          f"env_threads {cfg.env_threads or 'default'}, "
           f"{args.iterations} timed iterations after "
           f"{args.warmup}; {load()}")
 

@@ -120,3 +120,14 @@ def test_command_line_booleans_and_non_booleans():
     assert preset("cpu-curriculum", **parse_assignments(["collect_ahead=true"])).collect_ahead is True
     with pytest.raises(ValueError, match="collect_ahead must be true or false, got 'yes'"):
         preset("tiny", collect_ahead="yes")
+
+
+def test_env_threads_sets_the_in_process_envs_physics_threads():
+    tr = AmpTrainer(tiny(env_threads=3), None)
+    try:
+        assert getattr(tr.env, "base_env", tr.env).core.batch.nthread == 3
+        tr.iteration()  # collects ahead on three physics threads beside the update
+    finally:
+        tr.close()
+    with pytest.raises(ValueError, match="env_threads must be an int >= 0, got -1"):
+        tiny(env_threads=-1)

@@ -104,6 +104,10 @@ class AmpConfig:
     # runs torch on one thread (its threads fought the physics'); for the updates the idle 2-core
     # machine measured 2 threads 20 % faster than 1 (docs/benchmarks.md)
     torch_threads: int = 0
+    # mujoco.batch threads of the in-process env (0: the env's default, min(2, usable cores)). With
+    # collect_ahead the update's torch thread runs beside them; a thread more than the cores gives
+    # the physics a larger share of them (docs/benchmarks.md, issue 15)
+    env_threads: int = 0
     # 0/1: collect in this process from one batched env; W >= 2: W worker processes through
     # TorchRL's MultiSyncCollector, each with num_envs / W worlds (common/multi_collect.py)
     collector_workers: int = 0
@@ -166,8 +170,10 @@ class AmpConfig:
         if not isinstance(self.critic_warmup_iters, int) or self.critic_warmup_iters < 0:
             raise ValueError(f"critic_warmup_iters must be an int >= 0, got {self.critic_warmup_iters!r}")
         self.init = str(self.init) if self.init else "none"
-        if not isinstance(self.torch_threads, int) or self.torch_threads < 0:
-            raise ValueError(f"torch_threads must be an int >= 0, got {self.torch_threads!r}")
+        for name in ("torch_threads", "env_threads"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                raise ValueError(f"{name} must be an int >= 0, got {v!r}")
         if not isinstance(self.bounds_loss_coeff, (int, float)) or self.bounds_loss_coeff < 0:
             raise ValueError(f"bounds_loss_coeff must be a number >= 0, got {self.bounds_loss_coeff!r}")
         if not isinstance(self.lift_prior_coeff, (int, float)) or self.lift_prior_coeff < 0:

@@ -172,7 +172,7 @@ class AmpTrainer:
             torch.set_num_threads(cfg.torch_threads)
         torch.manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)  # motion-library sampling
-        self.env = self._env_factory(self._local_worlds(), cfg.seed)()
+        self.env = self._env_factory(self._local_worlds(), cfg.seed, cfg.env_threads or None, local=True)()
 
     def _build_learning(self) -> None:
         """GAE, the PPO loss, optimisers, the policy AMP replay and the collector, over the networks
@@ -235,11 +235,13 @@ class AmpTrainer:
         remote = self.cfg.collector_workers > 1 or self.cfg.collector == "ray"
         return 1 if remote else self.cfg.num_envs
 
-    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None) -> Callable[[], Any]:
-        """A picklable callable building this trainer's env (here and in collector workers)."""
+    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None,
+                     local: bool = False) -> Callable[[], Any]:
+        """A picklable callable building this trainer's env (here, ``local``, and in collector workers,
+        whose envs are on the CPU)."""
         cfg = self.cfg
-        return partial(make_env, cfg.env_id, num_worlds, 1, "cpu" if nthread else self.device, seed,
-                       nthread=nthread, **cfg.env_kwargs)
+        device = self.device if local or not nthread else "cpu"
+        return partial(make_env, cfg.env_id, num_worlds, 1, device, seed, nthread=nthread, **cfg.env_kwargs)
 
     def close(self) -> None:
         """Stop collector workers (if any) and close the logs."""

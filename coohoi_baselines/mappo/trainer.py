@@ -66,7 +66,8 @@ class MappoTrainer(AmpTrainer):
 
     KIND = "mappo"
 
-    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None) -> Callable[[], Any]:
+    def _env_factory(self, num_worlds: int, seed: int, nthread: Optional[int] = None,
+                     local: bool = False) -> Callable[[], Any]:
         return partial(make_coop_env, self.cfg, num_worlds, seed, nthread=nthread)
 
     def __init__(self, cfg: MappoConfig, out_dir: Optional[Path] = None, resume: bool = False,
