@@ -54,8 +54,12 @@ class RunLogger:
         new = self.columns is None
         if new:
             self.columns = list(STEP_COLUMNS) + sorted(k for k in row if k not in STEP_COLUMNS)
+        elif any(k not in self.columns for k in row):
+            # a metric that starts later (the actor's losses after a critic warm-up): widen the
+            # header and rewrite the rows so far with blank cells, rather than drop it for the run
+            self._widen(sorted(k for k in row if k not in self.columns))
         with open(self.csv_path, "a", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore")
+            w = csv.DictWriter(f, fieldnames=self.columns)
             if new:
                 w.writeheader()
             w.writerow(row)
@@ -63,6 +67,15 @@ class RunLogger:
             for k, v in metrics.items():
                 if math.isfinite(float(v)):
                     self.tb.add_scalar(k, float(v), frames)
+
+    def _widen(self, extra: list[str]) -> None:
+        with open(self.csv_path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        self.columns = self.columns + extra
+        with open(self.csv_path, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=self.columns, restval="")
+            w.writeheader()
+            w.writerows(rows)
 
     def flush(self) -> None:
         if self.tb is not None:
