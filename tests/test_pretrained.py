@@ -128,3 +128,17 @@ def test_the_shipped_policy_loads_and_runs_on_its_own_config(name):
     assert a.shape == (3, 28) and a.dtype == np.float32 and np.abs(a).max() <= 1.0
     obs, *_ = env.step(a)
     assert np.isfinite(obs).all()
+
+
+def test_the_fine_tuned_put_down_policy_loads_and_names_its_start():
+    """carry_put is carry_hold fine-tuned (20 min): its card names the policy it started from."""
+    import gymnasium as gym
+
+    pol = pretrained.load("carry_put")
+    card = pol.card
+    assert "--init carry_hold" in card["command"] and "put_prior_coeff=1.0" in card["command"]
+    assert card["frames"] > 1_000_000 and any("Success Rate (%)" in t for t in card["evaluation"].values())
+    env = gym.make_vec("CooHOI-Carry-v0", num_envs=3, **dict(pol.env_kwargs, start_mix={"holding": 1.0}))
+    obs, _ = env.reset(seed=0)
+    a = pol(obs.astype(np.float32))
+    assert a.shape == (3, 28) and np.abs(a).max() <= 1.0
