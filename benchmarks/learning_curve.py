@@ -1,10 +1,11 @@
 """Stage metrics (SPEC §6) of a training run's checkpoint snapshots against wall-clock minutes.
 
 Each snapshot (``snap_<M>min.pt``, copied from a run's checkpoint every few minutes) is evaluated
-with deterministic actions from each start type separately on the run's own task config, and the
-curve is printed as a table and drawn to a PNG beside the reference controllers' levels.
+with deterministic actions from each start type separately on the run's own task config (its
+training-only aids off, as ``coohoi evaluate`` scores it), and the curve is printed as a table,
+with the reference controllers' rows on the same episodes, and drawn to a PNG.
 
-    python benchmarks/learning_curve.py runs/A --episodes 128 --starts default holding stand_point
+    python benchmarks/learning_curve.py runs/A --episodes 128 --starts default holding stand_point [--max-episode-steps 600]
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ import json
 import re
 import sys
 from pathlib import Path
+
+from typing import Optional
 
 import numpy as np
 
@@ -25,12 +28,18 @@ from coohoi_baselines.amp.evaluate import load_policy  # noqa: E402
 from coohoi_baselines.common.checkpoint import load_checkpoint  # noqa: E402
 from coohoi_baselines.common.envs import make_env  # noqa: E402
 from coohoi_baselines.common.evaluation import REFERENCE_CONTROLLERS, run_episodes, summarise  # noqa: E402
+from coohoi_envs.config import evaluation_kwargs  # noqa: E402
 
 STAGE_COLS = ("fell", "reached", "gripped", "lifted", "halfway", "success")
 
 
-def evaluate(actor_or_ctrl, cfg: AmpConfig, start: str, episodes: int, seed: int, reference=None) -> dict:
-    kwargs = dict(cfg.env_kwargs, init="default", start_mix={start: 1.0})
+def evaluate(actor_or_ctrl, cfg: AmpConfig, start: str, episodes: int, seed: int, reference=None,
+             max_episode_steps: Optional[int] = None) -> dict:
+    # SPEC's env, as `coohoi evaluate` scores it: the run's training-only aids (drop termination,
+    # near targets) off, so a snapshot is scored on the task and not on what it trained with
+    kwargs = dict(evaluation_kwargs(cfg.env_kwargs), init="default", start_mix={start: 1.0})
+    if max_episode_steps is not None:
+        kwargs["max_episode_steps"] = max_episode_steps
     env = make_env(cfg.env_id, min(episodes, 256), 1, "cpu", None, **kwargs)
     actor = reference(env, seed=seed) if reference is not None else actor_or_ctrl
     s = summarise([run_episodes(env, actor, episodes, seed=seed)])
@@ -45,7 +54,12 @@ def main(argv=None) -> int:
     p.add_argument("--starts", nargs="+", default=["default", "holding"])
     p.add_argument("--every", type=int, default=1, help="evaluate every k-th snapshot")
     p.add_argument("--png", type=Path, default=None)
+    p.add_argument("--max-episode-steps", type=int, default=None,
+                   help="episode length in control steps (SPEC's 20-s evaluation: 600); default: the run's")
+    p.add_argument("--no-reference", action="store_true", help="skip the reference controllers' rows")
     args = p.parse_args(argv)
+    if args.max_episode_steps is not None and args.max_episode_steps < 1:
+        p.error(f"--max-episode-steps {args.max_episode_steps} must be >= 1")
     snaps = sorted(args.run.glob("snap_*min.pt"), key=lambda q: int(re.findall(r"\d+", q.stem)[0]))
     snaps = snaps[:: args.every]
     if not snaps:
@@ -59,11 +73,12 @@ def main(argv=None) -> int:
         minutes = int(re.findall(r"\d+", snap.stem)[0])
         row = {"minutes": minutes, "frames": int(ckpt["frames"])}
         for start in args.starts:
-            row[start] = evaluate(actor, cfg, start, args.episodes, args.seed)
+            row[start] = evaluate(actor, cfg, start, args.episodes, args.seed, max_episode_steps=args.max_episode_steps)
         results["curve"].append(row)
         print(json.dumps(row), flush=True)
-    for ctrl in REFERENCE_CONTROLLERS:
-        results["reference"][ctrl.name] = {s: evaluate(None, cfg, s, args.episodes, args.seed, ctrl) for s in args.starts}
+    for ctrl in () if args.no_reference else REFERENCE_CONTROLLERS:
+        results["reference"][ctrl.name] = {s: evaluate(None, cfg, s, args.episodes, args.seed, ctrl, args.max_episode_steps)
+                                           for s in args.starts}
     print("| minutes | frames | " + " | ".join(f"{s} {c}" for s in args.starts for c in STAGE_COLS) + " |")
     for row in results["curve"]:
         print(f"| {row['minutes']} | {row['frames']} | "

@@ -131,7 +131,7 @@ def test_the_shipped_policy_loads_and_runs_on_its_own_config(name):
 
 
 def test_the_fine_tuned_put_down_policy_loads_and_names_its_start():
-    """carry_put is carry_hold fine-tuned (20 min): its card names the policy it started from."""
+    """carry_put is carry_hold fine-tuned (a snapshot of session 26's run): its card names the policy it started from."""
     import gymnasium as gym
 
     pol = pretrained.load("carry_put")
@@ -142,3 +142,14 @@ def test_the_fine_tuned_put_down_policy_loads_and_names_its_start():
     obs, _ = env.reset(seed=0)
     a = pol(obs.astype(np.float32))
     assert a.shape == (3, 28) and np.abs(a).max() <= 1.0
+
+
+def test_a_snapshot_card_counts_the_training_minutes_up_to_its_own_iteration(tmp_path):
+    """A checkpoint copied mid-run is exported with the minutes it trained, not the whole run's."""
+    from coohoi_baselines.pretrained.export_cli import training_minutes
+
+    rows = ["iteration,frames,time/iteration_s"] + [f"{i},{i * 10},30.0" for i in range(1, 11)]
+    (tmp_path / "metrics.csv").write_text("\n".join(rows) + "\n")
+    assert training_minutes(tmp_path) == 5.0
+    assert training_minutes(tmp_path, 4) == 2.0
+    assert training_minutes(tmp_path / "missing") is None

@@ -19,13 +19,15 @@ from coohoi_envs.config import evaluation_kwargs
 from . import HERE, export
 
 
-def training_minutes(run: Path) -> Optional[float]:
-    """Summed iteration wall time of a run's metrics.csv, minutes (None without one)."""
+def training_minutes(run: Path, up_to_iteration: Optional[int] = None) -> Optional[float]:
+    """Summed iteration wall time of a run's metrics.csv, minutes (None without one); with
+    ``up_to_iteration``, of its rows up to that iteration only (a snapshot copied mid-run)."""
     path = run / "metrics.csv"
     if not path.is_file():
         return None
     with open(path, newline="") as fh:
-        return sum(float(r["time/iteration_s"]) for r in csv.DictReader(fh) if r.get("time/iteration_s")) / 60.0
+        return sum(float(r["time/iteration_s"]) for r in csv.DictReader(fh) if r.get("time/iteration_s")
+                   and (up_to_iteration is None or int(r["iteration"]) <= up_to_iteration)) / 60.0
 
 
 def source_commit() -> Optional[str]:
@@ -66,7 +68,7 @@ def cmd_export(args: argparse.Namespace) -> int:
         evaluation[p.stem] = p.read_text()
     cfg = ckpt["config"]
     card = {"command": command, "commit": args.commit or source_commit(), "frames": int(ckpt["frames"]),
-            "iterations": int(ckpt["iteration"]), "wall_minutes": training_minutes(run_dir),
+            "iterations": int(ckpt["iteration"]), "wall_minutes": training_minutes(run_dir, int(ckpt["iteration"])),
             "env_id": cfg["env_id"], "evaluation": evaluation, "notes": args.notes or ""}
     out = Path(args.out) if args.out else HERE / f"{args.name}.pt"
     export(ckpt, out, args.name, evaluation_kwargs(cfg["env_kwargs"]), card)  # the config it is evaluated on
