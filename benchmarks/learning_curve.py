@@ -15,7 +15,6 @@ import json
 import re
 import sys
 from pathlib import Path
-
 from typing import Optional
 
 import numpy as np

@@ -54,10 +54,10 @@ class RunLogger:
         new = self.columns is None
         if new:
             self.columns = list(STEP_COLUMNS) + sorted(k for k in row if k not in STEP_COLUMNS)
-        elif any(k not in self.columns for k in row):
+        elif extra := sorted(set(row).difference(self.columns)):
             # a metric that starts later (the actor's losses after a critic warm-up): widen the
             # header and rewrite the rows so far with blank cells, rather than drop it for the run
-            self._widen(sorted(k for k in row if k not in self.columns))
+            self._widen(extra)
         with open(self.csv_path, "a", newline="") as f:
             w = csv.DictWriter(f, fieldnames=self.columns)
             if new:
