@@ -125,6 +125,11 @@ class CarryConfig:
     kick_height: float = 0.3
     kick_speed: float = 1.0
     termination_grace_steps: int = 2
+    # a physics fault also when the object moves faster than this, m/s (0: off). SPEC §6's fault is
+    # a MuJoCo warning or a non-finite state; session 26 found a box flung at 15-18 m/s as its
+    # holder fell (the contact solver releasing a deep squeeze), which met neither. A free fall from
+    # 2 m ends at 6.3 m/s, and the humanoid's actuators cannot throw a 2-5 kg box at 10 m/s
+    fault_object_speed: float = 10.0
     # a training option, not SPEC §6: end the episode (reason "drop") when the object, once lifted
     # by SPEC §6's measure (>= 1 s), is back on the floor away from its target (not near). Session
     # 19: with SPEC's terms alone the 2-hour policy set the box down where it stood 1.5 s into every
@@ -201,7 +206,7 @@ class CarryConfig:
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "near_radius",
-                     "fall_root_height"):
+                     "fall_root_height", "fault_object_speed"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")

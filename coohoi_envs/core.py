@@ -322,6 +322,9 @@ class CarryCore:
         totals = self._warning_totals()
         failed |= totals > self._warnings
         failed |= ~np.isfinite(self._qpos).all(axis=1) | ~np.isfinite(self._qvel).all(axis=1)
+        if self.cfg.fault_object_speed > 0:  # an ejected object (CarryConfig.fault_object_speed)
+            v = self._qvel[:, self.idx.object_qvel : self.idx.object_qvel + 3]  # free joint: world-frame linear
+            failed |= np.einsum("bi,bi->b", v, v) > self.cfg.fault_object_speed ** 2
         self._warnings = totals
         self.steps += 1
         if failed.any():  # MuJoCo's whole reset first: a fault may leave more than the state amiss

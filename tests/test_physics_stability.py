@@ -51,6 +51,19 @@ def test_nan_state_is_a_physics_fault():
     assert np.all(np.isfinite(res.obs))
 
 
+def test_an_ejected_object_is_a_physics_fault_and_the_bound_is_configurable():
+    """Session 26's box flung at 15-18 m/s met neither SPEC check: fault_object_speed [10 m/s] flags it."""
+    for bound, want in ((10.0, [True, False, False]), (0.0, [False, False, False]), (30.0, [False, False, False])):
+        core = CarryCore(CarryConfig(fault_object_speed=bound), num_worlds=3, seed=0)
+        core.reset()
+        ov = core.idx.object_qvel
+        core._qvel[0, ov : ov + 3] = (0.0, 0.0, 25.0)  # thrown straight up: nothing in its way
+        core._qvel[1, ov : ov + 3] = (0.0, 0.0, 8.0)  # fast, but a free fall from 3 m is as fast
+        res = core.step(np.zeros((3, 1, 28)))
+        assert [REASONS[r] == "physics" for r in res.reason] == want, bound
+        assert res.truncated.tolist()[0] == want[0] and np.all(np.isfinite(res.obs))
+
+
 def test_get_state_set_state_continues_bit_for_bit():
     cfg = CarryConfig(object="table", dimension_variants=3, obs_noise_std=0.01)
     a = CarryCore(cfg, num_worlds=4, seed=2)
