@@ -15,9 +15,6 @@ import json
 import re
 import sys
 from pathlib import Path
-from typing import Optional
-
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -25,24 +22,19 @@ sys.path.insert(0, str(ROOT))
 from coohoi_baselines.amp.config import AmpConfig  # noqa: E402
 from coohoi_baselines.amp.evaluate import load_policy  # noqa: E402
 from coohoi_baselines.common.checkpoint import load_checkpoint  # noqa: E402
-from coohoi_baselines.common.envs import make_env  # noqa: E402
-from coohoi_baselines.common.evaluation import REFERENCE_CONTROLLERS, run_episodes, summarise  # noqa: E402
-from coohoi_envs.config import evaluation_kwargs  # noqa: E402
+from coohoi_baselines.common.evaluation import REFERENCE_CONTROLLERS  # noqa: E402
+from coohoi_baselines.common.periodic_eval import PeriodicEvaluator  # noqa: E402
+from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
-STAGE_COLS = ("fell", "reached", "gripped", "lifted", "halfway", "success")
+STAGE_COLS = STAGES
 
 
-def evaluate(actor_or_ctrl, cfg: AmpConfig, start: str, episodes: int, seed: int, reference=None,
-             max_episode_steps: Optional[int] = None) -> dict:
-    # SPEC's env, as `coohoi evaluate` scores it: the run's training-only aids (drop termination,
-    # near targets) off, so a snapshot is scored on the task and not on what it trained with
-    kwargs = dict(evaluation_kwargs(cfg.env_kwargs), init="default", start_mix={start: 1.0})
-    if max_episode_steps is not None:
-        kwargs["max_episode_steps"] = max_episode_steps
-    env = make_env(cfg.env_id, min(episodes, 256), 1, "cpu", None, **kwargs)
-    actor = reference(env, seed=seed) if reference is not None else actor_or_ctrl
-    s = summarise([run_episodes(env, actor, episodes, seed=seed)])
-    return {k: s["success_rate"] if k == "success" else s[f"stage_{k}"] for k in STAGE_COLS}
+def evaluate(actor_or_ctrl, evaluator: PeriodicEvaluator, reference=None) -> dict:
+    """Stage metrics on ``evaluator``'s episodes: SPEC's env, as `coohoi evaluate` scores it (the
+    run's training-only aids, drop termination and near targets, off), so a snapshot is scored on
+    the task and not on what it trained with; ``reference``: a reference controller's class."""
+    actor = reference(evaluator.env, seed=evaluator.seed) if reference is not None else actor_or_ctrl
+    return evaluator(actor)
 
 
 def main(argv=None) -> int:
@@ -64,20 +56,23 @@ def main(argv=None) -> int:
     if not snaps:
         raise SystemExit(f"no snap_<M>min.pt in {args.run}")
     results: dict = {"curve": [], "reference": {}}
-    cfg = None
+    evaluators: dict[str, PeriodicEvaluator] = {}  # per start, built from the first snapshot's run config
     for snap in snaps:
         ckpt = load_checkpoint(snap, map_location="cpu")
         cfg = AmpConfig.from_dict(ckpt["config"])
+        for start in args.starts:
+            if start not in evaluators:
+                evaluators[start] = PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, start, args.episodes,
+                                                      args.max_episode_steps, args.seed)
         _, actor = load_policy(ckpt, "cpu")
         minutes = int(re.findall(r"\d+", snap.stem)[0])
         row = {"minutes": minutes, "frames": int(ckpt["frames"])}
         for start in args.starts:
-            row[start] = evaluate(actor, cfg, start, args.episodes, args.seed, max_episode_steps=args.max_episode_steps)
+            row[start] = evaluate(actor, evaluators[start])
         results["curve"].append(row)
         print(json.dumps(row), flush=True)
     for ctrl in () if args.no_reference else REFERENCE_CONTROLLERS:
-        results["reference"][ctrl.name] = {s: evaluate(None, cfg, s, args.episodes, args.seed, ctrl, args.max_episode_steps)
-                                           for s in args.starts}
+        results["reference"][ctrl.name] = {s: evaluate(None, evaluators[s], ctrl) for s in args.starts}
     print("| minutes | frames | " + " | ".join(f"{s} {c}" for s in args.starts for c in STAGE_COLS) + " |")
     for row in results["curve"]:
         print(f"| {row['minutes']} | {row['frames']} | "

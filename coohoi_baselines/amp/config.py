@@ -11,6 +11,8 @@ import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Optional, Sequence
 
+from coohoi_envs.config import START_TYPES
+
 from ..common.device import check_device_name
 from ..common.networks import NetConfig
 from .curriculum import CurriculumConfig
@@ -90,6 +92,16 @@ class AmpConfig:
     # or file: the actor only), an AMP/MAPPO run or checkpoint, or "none" (fresh networks)
     init: str = "none"
     critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
+    # every eval_every iterations (0: never) the actor's mean plays eval_episodes episodes of
+    # eval_max_episode_steps control steps from eval_start starts, always seed eval_seed, on SPEC's
+    # env (training-only aids off); the checkpoint scoring the best success (ties: fewer falls) is
+    # kept as best.pt beside checkpoint.pt, and the scores go to metrics.csv as eval/<stage>
+    # (common/periodic_eval.py: a run's success swings between checkpoints)
+    eval_every: int = 0
+    eval_episodes: int = 128
+    eval_start: str = "holding"
+    eval_max_episode_steps: int = 600
+    eval_seed: int = 1000
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)
@@ -169,6 +181,12 @@ class AmpConfig:
             raise ValueError(f"ray_collector_cpus must be a positive int, got {self.ray_collector_cpus!r}")
         if not isinstance(self.critic_warmup_iters, int) or self.critic_warmup_iters < 0:
             raise ValueError(f"critic_warmup_iters must be an int >= 0, got {self.critic_warmup_iters!r}")
+        for name in ("eval_every", "eval_episodes", "eval_max_episode_steps", "eval_seed"):
+            v, lo = getattr(self, name), 0 if name in ("eval_every", "eval_seed") else 1
+            if not isinstance(v, int) or isinstance(v, bool) or v < lo:
+                raise ValueError(f"{name} must be an int >= {lo}, got {v!r}")
+        if self.eval_start not in START_TYPES:
+            raise ValueError(f"eval_start={self.eval_start!r}; choose one of {START_TYPES}")
         self.init = str(self.init) if self.init else "none"
         for name in ("torch_threads", "env_threads"):
             v = getattr(self, name)
@@ -299,8 +317,11 @@ def _cpu_curriculum() -> AmpConfig:
         mix_start={"holding": 0.25, "lift": 0.2, "grip": 0.15, "stand_point": 0.1, "default": 0.3},
         mix_carried={"holding": 0.15, "lift": 0.2, "grip": 0.15, "stand_point": 0.15, "default": 0.35},
         mix_lifted={"holding": 0.1, "lift": 0.1, "grip": 0.1, "stand_point": 0.15, "default": 0.55})
+    # score the policy every 500 iterations (1 M frames, ~9 min) from 128 holding starts of SPEC's
+    # 20 s and keep the best as best.pt: session 26's holding success swung 0-37 % between
+    # checkpoints 10 minutes apart (docs/benchmarks.md)
     return replace(base, env_kwargs=env, curriculum=curriculum, net=net, total_frames=20_000_000,
-                   task_reward_weight=1.0, style_reward_weight=0.0, lift_prior_coeff=1.0)
+                   task_reward_weight=1.0, style_reward_weight=0.0, lift_prior_coeff=1.0, eval_every=500)
 
 
 PRESETS = {"paper": AmpConfig, "cpu": _cpu, "cpu-curriculum": _cpu_curriculum, "tiny": _tiny}

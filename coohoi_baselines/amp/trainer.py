@@ -41,6 +41,7 @@ from ..common.envs import make_env
 from ..common.logger import ProgressBar, RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
+from ..common.periodic_eval import BEST_NAME, PeriodicEvaluator, is_better
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
@@ -123,6 +124,9 @@ class AmpTrainer:
     _collect_actor: Any = None
     _curriculum_deferred: bool = False
     _env_seconds: float = 0.0  # the last batch's time in the env's step (its collector's, ahead or not)
+    # eval_every: the evaluator (built at its first use) and the best score so far, with its iteration
+    _evaluator: Optional[PeriodicEvaluator] = None
+    best_eval: Optional[dict[str, float]] = None
 
     def __init__(self, cfg: AmpConfig, out_dir: Optional[Path] = None, resume: bool = False,
                  tensorboard: bool = True) -> None:
@@ -250,6 +254,9 @@ class AmpTrainer:
             self._ahead_pool.shutdown()
             self._ahead_pool = None
         self.collector.close()
+        if self._evaluator is not None:
+            self._evaluator.close()
+            self._evaluator = None
         if self.logger is not None:
             self.logger.close()
 
@@ -557,6 +564,8 @@ class AmpTrainer:
             while self.frames < cfg.total_frames and (max_iterations is None or done_iters < max_iterations):
                 m = self.iteration()
                 done_iters += 1
+                if self._evaluates_after(self.iteration_count):
+                    m.update(self.periodic_eval())
                 if self.logger is not None:
                     self.logger.log(self.iteration_count, self.frames, m)
                 bar.update(min(cfg.frames_per_iteration, cfg.total_frames - bar.n), m)
@@ -568,6 +577,25 @@ class AmpTrainer:
                 self.logger.flush()
         if save_final and self.checkpoint_path is not None and not self._checkpoints_after(self.iteration_count):
             self.save()
+
+    def _evaluates_after(self, iteration: int) -> bool:
+        every = getattr(self.cfg, "eval_every", 0)  # AMP only: MAPPO's config has no evaluation
+        return every > 0 and iteration % every == 0
+
+    def periodic_eval(self) -> dict[str, float]:
+        """Score the actor on the config's fixed evaluation episodes (``PeriodicEvaluator``) and,
+        when it beats every earlier score, keep this state as ``best.pt``. Returns ``eval/*`` metrics."""
+        cfg = self.cfg
+        if self._evaluator is None:
+            self._evaluator = PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, cfg.eval_start, cfg.eval_episodes,
+                                                cfg.eval_max_episode_steps, cfg.eval_seed, self.device)
+        scores = self._evaluator(self.actor)
+        if is_better(scores, self.best_eval):
+            self.best_eval = {**scores, "iteration": self.iteration_count, "frames": self.frames}
+            if self.out_dir is not None:
+                self.save(self.out_dir / BEST_NAME)
+                (self.out_dir / "best.json").write_text(json.dumps(self.best_eval, indent=1))
+        return {**{f"eval/{k}": v for k, v in scores.items()}, "eval/best_success": self.best_eval["success"]}
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
@@ -590,6 +618,7 @@ class AmpTrainer:
             "env_state": self.collector.env_state(),
             "collector": self.collector.state_dict(),
             "curriculum": {} if self.curriculum is None else self.curriculum.state_dict(),
+            "best_eval": dict(self.best_eval or {}),
         }
 
     def load_state_dict(self, ckpt: dict[str, Any]) -> None:
@@ -605,6 +634,7 @@ class AmpTrainer:
         self.collector.load_state_dict(ckpt["collector"])
         set_rng_state(ckpt["rng"], {"motion": self.np_rng})
         self.iteration_count, self.frames = int(ckpt["iteration"]), int(ckpt["frames"])
+        self.best_eval = dict(ckpt["best_eval"]) if ckpt.get("best_eval") else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
             self._apply_curriculum()

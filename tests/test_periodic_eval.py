@@ -1,0 +1,111 @@
+"""Periodic evaluation during AMP training: scores in metrics.csv, best.pt kept by success, resume."""
+
+import csv
+import json
+
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("torchrl")
+
+from coohoi_baselines.amp.config import preset  # noqa: E402
+from coohoi_baselines.amp.trainer import AmpTrainer  # noqa: E402
+from coohoi_baselines.common.periodic_eval import PeriodicEvaluator, is_better  # noqa: E402
+from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
+
+ENV = {"max_episode_steps": 6, "agent_distance": (1.0, 2.0), "target_distance": (1.0, 2.0)}
+
+
+def tiny(**kw):
+    kw = {"eval_episodes": 4, "eval_max_episode_steps": 5, "eval_start": "default", "env_kwargs": dict(ENV), **kw}
+    return preset("tiny", seed=3, **kw)
+
+
+class Scripted:
+    """Stands in for the evaluator: returns the given success rates in turn."""
+
+    def __init__(self, successes):
+        self.successes = list(successes)
+        self.calls = 0
+
+    def __call__(self, actor):
+        s = self.successes[self.calls]
+        self.calls += 1
+        return {name: (s if name == "success" else 0.0) for name in STAGES}
+
+    def close(self):
+        pass
+
+
+def _policy(sd):
+    return {k: v.clone() for k, v in sd.items()}
+
+
+def test_better_is_success_then_fewer_falls():
+    a = {"success": 10.0, "fell": 5.0}
+    assert is_better(a, None)
+    assert is_better({"success": 11.0, "fell": 50.0}, a)
+    assert is_better({"success": 10.0, "fell": 4.0}, a)
+    assert not is_better({"success": 10.0, "fell": 5.0}, a)  # a tie keeps the earlier one
+    assert not is_better({"success": 9.0, "fell": 0.0}, a)
+
+
+def test_scores_logged_and_best_checkpoint_is_the_best_scoring_state(tmp_path):
+    out = tmp_path / "run"
+    tr = AmpTrainer(tiny(eval_every=2, total_frames=10_000), out, tensorboard=False)
+    tr._evaluator = Scripted([10.0, 30.0, 20.0])
+    tr.train(max_iterations=4, progress=False, save_final=False)
+    at_4 = _policy(tr.policy.state_dict())
+    tr.train(max_iterations=2, progress=False, save_final=False)
+    tr.logger.flush()
+    rows = list(csv.DictReader(open(out / "metrics.csv")))
+    evald = {int(r["iteration"]): float(r["eval/success"]) for r in rows if r.get("eval/success") not in ("", "nan", None)}
+    assert evald == {2: 10.0, 4: 30.0, 6: 20.0}
+    assert [float(r["eval/best_success"]) for r in rows if int(r["iteration"]) in (2, 4, 6)] == [10.0, 30.0, 30.0]
+    best = torch.load(out / "best.pt", weights_only=True)
+    assert best["iteration"] == 4 and best["best_eval"]["success"] == 30.0
+    assert json.loads((out / "best.json").read_text())["iteration"] == 4
+    for k, v in at_4.items():
+        assert torch.equal(best["models"]["policy"][k], v), k
+    # and not the last state: the actor moved after iteration 4
+    assert any(not torch.equal(v, at_4[k]) for k, v in tr.policy.state_dict().items())
+    tr.close()
+
+
+def test_resume_keeps_the_best_score(tmp_path):
+    out = tmp_path / "run"
+    tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
+    tr._evaluator = Scripted([50.0])
+    tr.train(max_iterations=2, progress=False, save_final=False)
+    tr.close()
+    again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, resume=True, tensorboard=False)
+    assert again.best_eval["success"] == 50.0 and again.best_eval["iteration"] == 2
+    again._evaluator = Scripted([40.0])  # worse: best.pt stays iteration 2's
+    again.train(max_iterations=2, progress=False, save_final=False)
+    assert torch.load(out / "best.pt", weights_only=True)["iteration"] == 2
+    again.close()
+
+
+def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(tmp_path):
+    tr = AmpTrainer(tiny(eval_every=1, total_frames=10_000,
+                         env_kwargs={**ENV, "drop_termination": True}), None, tensorboard=False)
+    state = torch.get_rng_state()
+    m = tr.periodic_eval()
+    assert torch.equal(state, torch.get_rng_state())  # the run's own draws go on where they were
+    assert set(m) == {f"eval/{s}" for s in STAGES} | {"eval/best_success"}
+    assert all(0.0 <= v <= 100.0 for v in m.values())
+    ev = tr._evaluator
+    assert isinstance(ev, PeriodicEvaluator)
+    conf = ev.env.config
+    assert conf.drop_termination is False and conf.max_episode_steps == 5  # training-only aid off
+    assert ev.env.batch_size[0] == 4
+    # the same episodes every time: a policy that did not change scores the same
+    assert tr.periodic_eval() == {**m, "eval/best_success": m["eval/best_success"]}
+    tr.close()
+
+
+@pytest.mark.parametrize("field,value", [("eval_start", "sofa"), ("eval_every", -1), ("eval_episodes", 0),
+                                         ("eval_max_episode_steps", 1.5)])
+def test_bad_eval_fields_are_named(field, value):
+    with pytest.raises(ValueError, match=field):
+        tiny(**{field: value})
