@@ -88,12 +88,14 @@ def test_resume_keeps_the_best_score(tmp_path):
 
 def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(tmp_path):
     tr = AmpTrainer(tiny(eval_every=1, total_frames=10_000,
-                         env_kwargs={**ENV, "drop_termination": True}), None, tensorboard=False)
+                         env_kwargs={**ENV, "drop_termination": True}), tmp_path / "run", tensorboard=False)
     state = torch.get_rng_state()
     m = tr.periodic_eval()
     assert torch.equal(state, torch.get_rng_state())  # the run's own draws go on where they were
     assert set(m) == {f"eval/{s}" for s in STAGES} | {"eval/best_success"}
-    assert all(0.0 <= v <= 100.0 for v in m.values())
+    assert all(type(v) is float and 0.0 <= v <= 100.0 for v in m.values())  # plain floats: weights_only loads them
+    best = torch.load(tmp_path / "run" / "best.pt", weights_only=True)  # the real scores load as plain data
+    assert best["best_eval"]["success"] == m["eval/success"]
     ev = tr._evaluator
     assert isinstance(ev, PeriodicEvaluator)
     conf = ev.env.config

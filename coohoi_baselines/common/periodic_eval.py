@@ -56,7 +56,8 @@ class PeriodicEvaluator:
         # run_episodes seeds torch's generator: the training run's draws must not restart after it
         with torch.random.fork_rng(devices=[]):
             s = summarise([run_episodes(self.env, actor, self.episodes, seed=self.seed)])
-        out = {name: s["success_rate"] if name == "success" else s[f"stage_{name}"] for name in STAGES}
+        # plain floats: the scores go into checkpoints, which weights_only loading reads
+        out = {name: float(s["success_rate"] if name == "success" else s[f"stage_{name}"]) for name in STAGES}
         if not all(math.isfinite(v) for v in out.values()):
             raise RuntimeError(f"periodic evaluation produced a non-finite metric: {out}")
         return out
