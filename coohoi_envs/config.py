@@ -105,6 +105,9 @@ class CarryConfig:
     # r_put's weight: the object lowered onto its target while near it (not in SPEC §5, where holding
     # it up near the target pays 0.93 a step against 1 for placing it; 0 = SPEC's r_G)
     put_weight: float = 0.0
+    # k of r_put's exp(-k e_xy^2 - 5 b^2): at 10 a box set down 0.2 m off pays 0.67 of a centred
+    # one, at 50 0.14 (session 26's policies set it down 0.2-0.5 m past the target)
+    put_sharpness: float = 10.0
     # r_face is 1 while the object is near its target (as r_carry_speed is). False: SPEC §5's r_face,
     # which, weighted, pays walking about with the box near the target over putting it down there
     face_done_near: bool = False
@@ -205,7 +208,7 @@ class CarryConfig:
             raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
-                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "near_radius",
+                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius",
                      "fall_root_height", "fault_object_speed"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):

@@ -134,6 +134,9 @@ def test_put_reward_pays_lowering_the_object_onto_its_target_while_near():
     np.testing.assert_allclose(r, [math.exp(-5 * 0.45**2), math.exp(-5 * 0.25**2), 1.0, math.exp(-10 * 0.09), 0.0])
     assert r[0] < r[1] < r[2]  # every centimetre lower pays, from carry height down
     assert r[3] < r[2]  # set down off the target's centre: less
+    sharp = rewards.put_reward(obj, target, bottom, near, sharpness=50.0)
+    np.testing.assert_allclose(sharp[[0, 1, 2, 4]], r[[0, 1, 2, 4]])  # the height term is unchanged
+    assert sharp[3] == pytest.approx(math.exp(-50 * 0.09))  # 0.3 m off the centre now pays 1 %
 
 
 def test_task_reward_weights_and_range():

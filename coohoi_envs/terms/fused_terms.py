@@ -43,7 +43,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS, F_FACE_NEAR = range(8)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT) = range(19)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT, P_PUT_K) = range(20)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -59,7 +59,7 @@ def pack_config(cfg) -> Settings:
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
                        *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
-                       cfg.carry_speed_weight, cfg.put_weight],
+                       cfg.carry_speed_weight, cfg.put_weight, cfg.put_sharpness],
                       dtype=np.float64)
     return Settings(flags=flags, params=params)
 
@@ -341,7 +341,7 @@ def _carry_terms(worlds, with_rewards,
             ux, uy, _ = _unit_xy(-dx, -dy, 1e-9)
             r_cspeed = _speed_score(ux * ov[0] + uy * ov[1], params[P_TARGET_SPEED])
         # r_put: the object lowered onto its target while near it (rewards.put_reward)
-        r_put = math.exp(-10.0 * dist_xy * dist_xy - 5.0 * b * b) if near else 0.0
+        r_put = math.exp(-params[P_PUT_K] * dist_xy * dist_xy - 5.0 * b * b) if near else 0.0
         total = 0.0
         for a in range(A):
             terms[2, r, a] = r_lift

@@ -142,7 +142,7 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     r_face = rewards.face_reward(k.root_pos, k.root_vel, heading, k.target_pos[:, None], cfg.face_backward,
                                  is_near[:, None] if cfg.face_done_near else None)
     r_speed = rewards.carry_speed_reward(k.obj_pos, k.obj_vel, k.target_pos, is_lifted, is_near, cfg.target_speed)
-    r_put = rewards.put_reward(k.obj_pos, k.target_pos, k.bottom, is_near)
+    r_put = rewards.put_reward(k.obj_pos, k.target_pos, k.bottom, is_near, cfg.put_sharpness)
     r_g = rewards.task_reward(r_walk, r_held, r_lift[:, None], r_carry[:, None], r_face, cfg.face_weight,
                               cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight, r_put[:, None], cfg.put_weight)
     if cfg.shared_reward:

@@ -146,15 +146,16 @@ def carry_speed_reward(
     return np.where(np.asarray(near, dtype=bool), 1.0, r)
 
 
-def put_reward(object_pos: np.ndarray, target_pos: np.ndarray, bottom_height: np.ndarray, near: np.ndarray) -> np.ndarray:
-    """r_put: exp(-10 e_xy^2 - 5 b^2) while the object is near its target, else 0: the object's xy
+def put_reward(object_pos: np.ndarray, target_pos: np.ndarray, bottom_height: np.ndarray, near: np.ndarray,
+               sharpness: float = 10.0) -> np.ndarray:
+    """r_put: exp(-k e_xy^2 - 5 b^2) (k = ``sharpness``, ``CarryConfig.put_sharpness``) while the object is near its target, else 0: the object's xy
     error to the target and its lowest corner's height b, so that lowering it there pays at every
     height (r_lift is 1 near the target at any height, and c_near / c_put pay the put-down only
     0.07 a step over holding the box up there: benchmarks/carry_incentive.py). Not in SPEC §5.
     Reported in ``info``; its weight in r_G is ``put_weight`` (0 by default).
     """
     exy2 = np.sum((target_pos - object_pos)[..., :2] ** 2, axis=-1)
-    r = np.exp(-10.0 * exy2 - 5.0 * np.asarray(bottom_height) ** 2)
+    r = np.exp(-sharpness * exy2 - 5.0 * np.asarray(bottom_height) ** 2)
     return np.where(np.asarray(near, dtype=bool), r, 0.0)
 
 
