@@ -111,3 +111,16 @@ def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(
 def test_bad_eval_fields_are_named(field, value):
     with pytest.raises(ValueError, match=field):
         tiny(**{field: value})
+
+
+def test_cli_run_keeps_best_and_says_where(tmp_path, capsys):
+    from coohoi_envs.cli import main
+
+    out = tmp_path / "run"
+    rc = main(["train", "amp", "--preset", "tiny", "--num-envs", "4", "--total-frames", "128", "--out", str(out),
+               "--no-progress", "--env-set", "max_episode_steps=6",
+               "--set", "eval_every=2", "eval_episodes=4", "eval_max_episode_steps=5", "eval_start=default"])
+    assert rc == 0
+    said = capsys.readouterr().out
+    assert f"best {out / 'best.pt'} (success 0.0 % of 4 default starts at iteration 2)" in said
+    assert torch.load(out / "best.pt", weights_only=True)["kind"] == "amp"

@@ -208,8 +208,11 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
     finally:
         trainer.close()
     curves = write_curves(out, f"coohoi train {args.algo}")
+    best = trainer.best_eval
+    kept = (f"; best {out / 'best.pt'} (success {best['success']:.1f} % of {trainer.cfg.eval_episodes} "
+            f"{trainer.cfg.eval_start} starts at iteration {best['iteration']})") if best else ""
     print(f"done: {trainer.iteration_count} iterations, {trainer.frames} frames; checkpoint {ckpt_path}; "
-          f"curves {curves}")
+          f"curves {curves}{kept}")
     return 0
 
 
