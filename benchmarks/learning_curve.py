@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     p.add_argument("--max-episode-steps", type=int, default=None,
                    help="episode length in control steps (SPEC's 20-s evaluation: 600); default: the run's")
     p.add_argument("--no-reference", action="store_true", help="skip the reference controllers' rows")
+    p.add_argument("--append", action="store_true",
+                   help="keep RUN/learning_curve.json's rows and evaluate only the snapshots it lacks (a run still training)")
     args = p.parse_args(argv)
     if args.max_episode_steps is not None and args.max_episode_steps < 1:
         p.error(f"--max-episode-steps {args.max_episode_steps} must be >= 1")
@@ -56,6 +58,11 @@ def main(argv=None) -> int:
     if not snaps:
         raise SystemExit(f"no snap_<M>min.pt in {args.run}")
     results: dict = {"curve": [], "reference": {}}
+    stored = args.run / "learning_curve.json"
+    if args.append and stored.exists():
+        results = json.loads(stored.read_text())
+        done = {r["minutes"] for r in results["curve"] if all(s in r for s in args.starts)}
+        snaps = [q for q in snaps if int(re.findall(r"\d+", q.stem)[0]) not in done]
     evaluators: dict[str, PeriodicEvaluator] = {}  # per start, built from the first snapshot's run config
     for snap in snaps:
         ckpt = load_checkpoint(snap, map_location="cpu")
@@ -71,7 +78,14 @@ def main(argv=None) -> int:
             row[start] = evaluate(actor, evaluators[start])
         results["curve"].append(row)
         print(json.dumps(row), flush=True)
-    for ctrl in () if args.no_reference else REFERENCE_CONTROLLERS:
+        if args.append:  # each row kept as it comes: a killed pass loses one snapshot at most
+            stored.write_text(json.dumps(results, indent=1))
+    results["curve"].sort(key=lambda r: r["minutes"])
+    if not evaluators and not args.no_reference and not results["reference"]:  # the references need an env
+        cfg = AmpConfig.from_dict(load_checkpoint(sorted(args.run.glob("snap_*min.pt"))[0], map_location="cpu")["config"])
+        evaluators = {s: PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, s, args.episodes, args.max_episode_steps, args.seed)
+                      for s in args.starts}
+    for ctrl in () if args.no_reference or results["reference"] else REFERENCE_CONTROLLERS:
         results["reference"][ctrl.name] = {s: evaluate(None, evaluators[s], ctrl) for s in args.starts}
     print("| minutes | frames | " + " | ".join(f"{s} {c}" for s in args.starts for c in STAGE_COLS) + " |")
     for row in results["curve"]:
