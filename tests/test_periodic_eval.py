@@ -53,15 +53,15 @@ def test_better_is_success_then_fewer_falls():
 def test_scores_logged_and_best_checkpoint_is_the_best_scoring_state(tmp_path):
     out = tmp_path / "run"
     tr = AmpTrainer(tiny(eval_every=2, total_frames=10_000), out, tensorboard=False)
-    tr._evaluator = Scripted([10.0, 30.0, 20.0])
+    tr._evaluator = Scripted([5.0, 10.0, 30.0, 20.0])  # the starting actor first (iteration 0)
     tr.train(max_iterations=4, progress=False, save_final=False)
     at_4 = _policy(tr.policy.state_dict())
     tr.train(max_iterations=2, progress=False, save_final=False)
     tr.logger.flush()
     rows = list(csv.DictReader(open(out / "metrics.csv")))
     evald = {int(r["iteration"]): float(r["eval/success"]) for r in rows if r.get("eval/success") not in ("", "nan", None)}
-    assert evald == {2: 10.0, 4: 30.0, 6: 20.0}
-    assert [float(r["eval/best_success"]) for r in rows if int(r["iteration"]) in (2, 4, 6)] == [10.0, 30.0, 30.0]
+    assert evald == {0: 5.0, 2: 10.0, 4: 30.0, 6: 20.0}
+    assert [float(r["eval/best_success"]) for r in rows if int(r["iteration"]) in (0, 2, 4, 6)] == [5.0, 10.0, 30.0, 30.0]
     best = torch.load(out / "best.pt", weights_only=True)
     assert best["iteration"] == 4 and best["best_eval"]["success"] == 30.0
     assert json.loads((out / "best.json").read_text())["iteration"] == 4
@@ -75,12 +75,12 @@ def test_scores_logged_and_best_checkpoint_is_the_best_scoring_state(tmp_path):
 def test_resume_keeps_the_best_score(tmp_path):
     out = tmp_path / "run"
     tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
-    tr._evaluator = Scripted([50.0])
+    tr._evaluator = Scripted([0.0, 50.0])
     tr.train(max_iterations=2, progress=False, save_final=False)
     tr.close()
     again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, resume=True, tensorboard=False)
     assert again.best_eval["success"] == 50.0 and again.best_eval["iteration"] == 2
-    again._evaluator = Scripted([40.0])  # worse: best.pt stays iteration 2's
+    again._evaluator = Scripted([40.0])  # worse (and no iteration-0 evaluation on resume): best.pt stays iteration 2's
     again.train(max_iterations=2, progress=False, save_final=False)
     assert torch.load(out / "best.pt", weights_only=True)["iteration"] == 2
     again.close()
@@ -122,5 +122,18 @@ def test_cli_run_keeps_best_and_says_where(tmp_path, capsys):
                "--set", "eval_every=2", "eval_episodes=4", "eval_max_episode_steps=5", "eval_start=default"])
     assert rc == 0
     said = capsys.readouterr().out
-    assert f"best {out / 'best.pt'} (success 0.0 % of 4 default starts at iteration 2)" in said
+    assert f"best {out / 'best.pt'} (success 0.0 % of 4 default starts at iteration 0)" in said  # ties keep the first
     assert torch.load(out / "best.pt", weights_only=True)["kind"] == "amp"
+
+
+def test_a_fine_tune_that_only_gets_worse_keeps_its_starting_actor(tmp_path):
+    out = tmp_path / "run"
+    tr = AmpTrainer(tiny(eval_every=2, total_frames=10_000), out, tensorboard=False)
+    start = _policy(tr.policy.state_dict())
+    tr._evaluator = Scripted([40.0, 10.0, 20.0])
+    tr.train(max_iterations=4, progress=False, save_final=False)
+    best = torch.load(out / "best.pt", weights_only=True)
+    assert best["iteration"] == 0 and best["frames"] == 0
+    for k, v in start.items():
+        assert torch.equal(best["models"]["policy"][k], v), k
+    tr.close()

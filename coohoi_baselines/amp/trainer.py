@@ -561,6 +561,13 @@ class AmpTrainer:
         bar = ProgressBar(cfg.total_frames, self.frames, enabled=progress)  # quiets torchrl's INFO lines
         done_iters = 0
         try:
+            if self.iteration_count == 0 and self._evaluates_after(0):
+                # the starting actor is scored too (iteration 0): a fine-tune's best.pt is then never
+                # worse than what it started from (session 27's fine-tunes lost 25-33 points of holding
+                # success in their first 10 minutes)
+                m0 = self.periodic_eval()
+                if self.logger is not None:
+                    self.logger.log(0, self.frames, m0)
             while self.frames < cfg.total_frames and (max_iterations is None or done_iters < max_iterations):
                 m = self.iteration()
                 done_iters += 1

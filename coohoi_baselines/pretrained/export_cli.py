@@ -73,7 +73,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else HERE / f"{args.name}.pt"
     export(ckpt, out, args.name, evaluation_kwargs(cfg["env_kwargs"]), card)  # the config it is evaluated on
     print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB): {card['frames']} frames, "
-          f"{card['wall_minutes'] or float('nan'):.0f} min, {len(evaluation)} evaluation table(s)")
+          f"{float('nan') if card['wall_minutes'] is None else card['wall_minutes']:.0f} min, {len(evaluation)} evaluation table(s)")
     return 0
 
 
