@@ -17,7 +17,7 @@ from typing import Any
 
 from coohoi_envs.cli import UsageError, nonnegative_int, positive_int, user_input
 
-from .config import PRESETS, parse_assignments, preset
+from .config import PRESETS, apply_overrides, parse_assignments, preset
 
 # config field → the flag that sets it, so a config error names what the user typed
 FIELD_FLAGS = {"num_envs": "--num-envs", "total_frames": "--total-frames", "seed": "--seed", "device": "--device",
@@ -55,7 +55,9 @@ def add_training_arguments(p: argparse.ArgumentParser, presets: dict, frames: st
     p.add_argument("--ray-address", default=None, metavar="ADDR",
                    help="with --collector ray: 'auto' joins the running cluster, ray://HOST:10001 connects as a "
                         "client; default: start a local cluster")
-    p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt (its config)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from <out>/checkpoint.pt (its config; --set / --env-set change fields of it, "
+                        "not its networks' or worlds' shapes)")
     p.add_argument("--init", default=None, metavar="RUN_OR_CHECKPOINT|POLICY|none",
                    help="where the actor and discriminator start: an AMP/MAPPO run or checkpoint, or a shipped "
                         "policy (coohoi_baselines.pretrained name or file: the actor, discriminator untrained); "
@@ -98,14 +100,7 @@ def training_overrides(args: argparse.Namespace, config_cls=None, **named: Any) 
     """Config overrides from ``--set``, ``--env-set`` and the shared flags, plus ``named`` ones
     (trainer-specific flags); a flag left at None keeps the preset's value. ``config_cls``:
     check the ``--set`` field names against it."""
-    with user_input("--set"):
-        overrides = parse_assignments(args.set)
-    if config_cls is not None:
-        check_config_fields(overrides, config_cls)
-    env_kwargs = dict(overrides.pop("env_kwargs", {}))
-    with user_input("--env-set"):
-        env_kwargs.update(parse_assignments(args.env_set))
-    check_env_overrides(env_kwargs)
+    overrides, env_kwargs = parsed_sets(args, config_cls)
     check_init(args.init)
     named.update(num_envs=args.num_envs, total_frames=args.total_frames, seed=args.seed, device=args.device,
                  checkpoint_every=args.checkpoint_every, collector_workers=args.workers, collector=args.collector,
@@ -115,6 +110,20 @@ def training_overrides(args: argparse.Namespace, config_cls=None, **named: Any) 
     overrides.update({k: v for k, v in named.items() if v is not None})
     overrides["env_kwargs"] = env_kwargs
     return overrides
+
+
+def parsed_sets(args: argparse.Namespace, config_cls=None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(``--set`` fields, checked against ``config_cls`` when given; ``--env-set`` fields, checked
+    against CarryConfig), each a dict of Python values."""
+    with user_input("--set"):
+        overrides = parse_assignments(args.set)
+    if config_cls is not None:
+        check_config_fields(overrides, config_cls)
+    env_kwargs = dict(overrides.pop("env_kwargs", {}))
+    with user_input("--env-set"):
+        env_kwargs.update(parse_assignments(args.env_set))
+    check_env_overrides(env_kwargs)
+    return overrides, env_kwargs
 
 
 def check_init(init: str | None) -> None:
@@ -142,6 +151,27 @@ def config_error(err: ValueError, set_fields=()) -> UsageError:
     for name, flag in FIELD_FLAGS.items():
         msg = re.sub(rf"(?<![\w.-]){name}\b", flag, msg)
     return UsageError(msg)
+
+
+# what a resumed run cannot change: the shapes of its networks, replay and worlds, and where they came from
+FROZEN_ON_RESUME = ("net", "amp_obs_steps", "num_envs", "replay_size", "collector", "collector_workers", "init", "seed",
+                    "motion_set")
+FROZEN_ENV_ON_RESUME = ("num_agents", "object", "dimension_variants", "layout", "handle")
+
+
+def resume_changes(args: argparse.Namespace, config_cls) -> dict[str, Any]:
+    """``--set`` / ``--env-set`` of a resumed run, as overrides of its checkpoint's config: the run
+    continues exactly (critic, optimiser, curriculum, worlds, generators) with those fields changed,
+    a one-change ablation from a checkpoint (``lr`` reaches Adam too). Shapes cannot change."""
+    changes, env_kwargs = parsed_sets(args, config_cls)
+    frozen = [f"--set {k}" for k in changes if k in FROZEN_ON_RESUME]
+    frozen += [f"--env-set {k}" for k in env_kwargs if k in FROZEN_ENV_ON_RESUME]
+    if frozen:
+        raise UsageError(f"{', '.join(frozen)}: a resumed run keeps its networks, worlds and objects; "
+                         "drop it, or start a new run with --init from this checkpoint")
+    if env_kwargs:
+        changes["env_kwargs"] = env_kwargs
+    return changes
 
 
 def run(args: argparse.Namespace) -> int:
@@ -185,7 +215,13 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
         cfg = config_cls.from_dict(load_checkpoint(ckpt_path)["config"])  # the run's own config
         if args.total_frames is not None:
             cfg.total_frames = args.total_frames
-        print(f"resuming {ckpt_path}")
+        changes = resume_changes(args, config_cls)
+        if changes:
+            try:
+                cfg = apply_overrides(cfg, **changes)
+            except ValueError as err:
+                raise config_error(err, parse_assignments(args.set)) from err
+        print(f"resuming {ckpt_path}" + (f" with {' '.join(args.set + args.env_set)}" if changes else ""))
     else:
         if args.resume:
             print(f"note: --resume: no {CHECKPOINT_NAME} in {out} yet, starting a new run")

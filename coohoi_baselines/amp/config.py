@@ -336,12 +336,18 @@ def preset(name: str, presets: Optional[dict] = None, **overrides: Any) -> AmpCo
     presets = PRESETS if presets is None else presets
     if name not in presets:
         raise ValueError(f"preset={name!r}; choose one of {sorted(presets)}")
-    cfg = presets[name]()
+    return apply_overrides(presets[name](), **overrides)
+
+
+def apply_overrides(cfg: Any, **overrides: Any) -> Any:
+    """``cfg`` (an AMP or MAPPO config) with field overrides: ``net`` / ``curriculum`` a dict of the
+    nested config's fields to change, ``env_kwargs`` merged into the config's (a preset's or a
+    resumed run's task is changed, not replaced)."""
     for sub in ("net", "curriculum"):  # nested dataclasses take a dict of the fields to change
         part = overrides.pop(sub, None)
         if part:
             cfg = replace(cfg, **{sub: replace(getattr(cfg, sub), **part)})
-    if "env_kwargs" in overrides:  # env fields change the preset's task, they do not replace it
+    if "env_kwargs" in overrides:
         cfg = replace(cfg, env_kwargs={**cfg.env_kwargs, **overrides.pop("env_kwargs")})
     return replace(cfg, **overrides)
 

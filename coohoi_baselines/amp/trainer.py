@@ -636,6 +636,10 @@ class AmpTrainer:
         self.disc.load_state_dict(ckpt["models"]["discriminator"])
         self.optim.load_state_dict(ckpt["optim"]["ppo"])
         self.disc_optim.load_state_dict(ckpt["optim"]["discriminator"])
+        # Adam's saved state carries the rate it had: a resume with --set lr=... changes it here
+        for opt, lr in ((self.optim, self.cfg.lr), (self.disc_optim, getattr(self.cfg, "disc_lr", None) or self.cfg.lr)):
+            for group in opt.param_groups:
+                group["lr"] = lr
         self.replay.load_state_dict(ckpt["replay"])
         self.collector.load_env_state(ckpt["env_state"])
         self.collector.load_state_dict(ckpt["collector"])

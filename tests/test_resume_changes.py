@@ -1,0 +1,54 @@
+"""--resume with --set / --env-set: the run continues from its checkpoint with those fields changed."""
+
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("torchrl")
+
+from coohoi_envs.cli import main  # noqa: E402
+
+BASE = ["train", "amp", "--preset", "tiny", "--num-envs", "4", "--no-progress"]
+
+
+def _run(out, *extra):
+    return main(BASE + ["--out", str(out), *extra])
+
+
+def test_resume_applies_changes_and_adam_takes_the_new_rate(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert _run(out, "--total-frames", "64", "--env-set", "max_episode_steps=6") == 0
+    before = torch.load(out / "checkpoint.pt", weights_only=True)
+    assert before["optim"]["ppo"]["param_groups"][0]["lr"] == 1e-3  # the tiny preset's
+    assert _run(out, "--resume", "--total-frames", "128", "--set", "lr=3e-5", "--env-set", "put_sharpness=50") == 0
+    assert "with lr=3e-5 put_sharpness=50" in capsys.readouterr().out
+    after = torch.load(out / "checkpoint.pt", weights_only=True)
+    assert after["iteration"] == 4 and after["config"]["lr"] == 3e-5
+    assert all(g["lr"] == 3e-5 for g in after["optim"]["ppo"]["param_groups"])
+    assert all(g["lr"] == 3e-5 for g in after["optim"]["discriminator"]["param_groups"])  # disc_lr None = lr
+    # the task change reached the env, and the rest of the run's task is kept
+    assert after["config"]["env_kwargs"] == {"max_episode_steps": 6, "put_sharpness": 50}
+    assert "--set lr=3e-5" in (out / "command.txt").read_text()  # provenance for the card
+
+
+def test_resume_without_changes_keeps_the_config(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert _run(out, "--total-frames", "64", "--set", "lr=2e-4") == 0
+    assert _run(out, "--resume", "--total-frames", "96") == 0
+    said = capsys.readouterr().out
+    assert "resuming" in said and " with " not in said.split("resuming", 1)[1].splitlines()[0]
+    ck = torch.load(out / "checkpoint.pt", weights_only=True)
+    assert ck["config"]["lr"] == 2e-4 and ck["optim"]["ppo"]["param_groups"][0]["lr"] == 2e-4
+
+
+@pytest.mark.parametrize("flag, value, named", [("--set", "net.actor_hidden=64", "--set net"),
+                                                ("--set", "num_envs=8", "--set num_envs"),
+                                                ("--env-set", "object=sofa", "--env-set object"),
+                                                ("--set", "lr=7", "--set lr must be in (0, 1], got 7")])
+def test_resume_refuses_shape_changes_and_bad_values_with_exit_2(tmp_path, capsys, flag, value, named):
+    out = tmp_path / "run"
+    assert _run(out, "--total-frames", "32") == 0
+    capsys.readouterr()
+    assert _run(out, "--resume", "--total-frames", "64", flag, value) == 2
+    err = capsys.readouterr().err
+    assert named in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert torch.load(out / "checkpoint.pt", weights_only=True)["iteration"] == 1  # nothing ran
