@@ -101,7 +101,9 @@ class AmpConfig:
     eval_episodes: int = 128
     eval_start: str = "holding"
     eval_max_episode_steps: int = 600
-    eval_seed: int = 1000
+    # not one of coohoi evaluate's seeds (1000, 1001, ...): the episodes that pick best.pt would
+    # otherwise be among those that report it, and the pick's luck would count as skill
+    eval_seed: int = 100
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)
