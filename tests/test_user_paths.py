@@ -188,16 +188,18 @@ def test_resume_takes_the_stored_config_and_extends_total_frames(tiny_amp_run, t
     shutil.copytree(tiny_amp_run, run)
     before = torch.load(run / "checkpoint.pt", weights_only=True)
     assert before["frames"] == 32 and before["iteration"] == 1
-    # a different preset, world count and episode length on the command line: the run's own win
+    # a different preset and world count on the command line: the run's own win; --env-set (and
+    # --set) change the stored config's fields (tests/test_resume_changes.py)
     assert cli.main(["train", "amp", "--preset", "cpu", "--num-envs", "64", "--total-frames", "96", "--out",
                      str(run), "--resume", "--no-progress", "--env-set", "max_episode_steps=600"]) == 0
-    assert f"resuming {run / 'checkpoint.pt'}" in capsys.readouterr().out
+    assert f"resuming {run / 'checkpoint.pt'} with max_episode_steps=600" in capsys.readouterr().out
     after = torch.load(run / "checkpoint.pt", weights_only=True)
     assert after["frames"] == 96 and after["iteration"] == 3  # extended from 32 to 96 frames
     cfg, old = after["config"], before["config"]
     assert cfg["total_frames"] == 96
-    assert {k: v for k, v in cfg.items() if k != "total_frames"} == {k: v for k, v in old.items() if k != "total_frames"}
-    assert cfg["num_envs"] == 4 and cfg["env_kwargs"]["max_episode_steps"] == 5
+    changed = ("total_frames", "env_kwargs")
+    assert {k: v for k, v in cfg.items() if k not in changed} == {k: v for k, v in old.items() if k not in changed}
+    assert cfg["num_envs"] == 4 and cfg["env_kwargs"] == {**old["env_kwargs"], "max_episode_steps": 600}
     import csv
 
     rows = list(csv.DictReader(open(run / "metrics.csv")))
