@@ -1,6 +1,7 @@
-"""``coohoi demo``: a scripted humanoid in ``CooHOI-Carry-v0``, written to a short video.
+"""``coohoi demo``: the shipped carry policy, or a scripted humanoid, in ``CooHOI-Carry-v0``, to a video.
 
-The scripted controller needs no learning: the episode starts (reference-state init) from the
+By default it runs the shipped ``carry_put`` policy from a holding start (``run_policy_demo``).
+With ``--policy none`` (or without the baselines extra) it runs a scripted controller. The scripted controller needs no learning: the episode starts (reference-state init) from the
 standing hold at the end of the bundled pick-up clip, box squeezed between the hands; the
 script holds that pose as PD targets through the environment's action space, with an ankle
 feedback on the centre of mass (PD alone tips forward under the box's weight within 2 s). It
@@ -22,6 +23,12 @@ from .humanoid import DOF_NAMES, action_map
 
 BALANCE_GAIN = 4.0  # ankle pitch (rad) per metre of centre of mass ahead of the feet (holds 5 kg; 2 s without)
 FOOT_CENTRE = 0.045  # foot box centre ahead of the ankle, m
+# what `coohoi demo` shows by default: the shipped carry policy from a holding start (seed 0 sets
+# the box down 0.13 m from the target at 10 s), or, with --policy none or without the baselines
+# extra, the scripted hold
+DEFAULT_POLICY = "carry_put"
+POLICY_SECONDS = 10.0
+SCRIPT_SECONDS = 5.0
 
 
 class HoldScript:
@@ -131,19 +138,27 @@ def cmd_demo(args: argparse.Namespace) -> int:
     if args.strip is not None and not args.strip.endswith((".png", ".jpg")):
         raise UsageError(f"--strip {args.strip}: the strip must end in .png or .jpg")
     strip = dict(strip=args.strip, strip_frames=args.strip_frames)
-    if args.policy is not None:
+    policy = args.policy
+    if policy == DEFAULT_POLICY:
+        try:
+            import coohoi_baselines.pretrained  # noqa: F401
+        except ImportError:  # the env package alone: the scripted demo, which needs no torch
+            print(f"note: the default policy {DEFAULT_POLICY} needs the baselines extra "
+                  "(pip install -e \".[baselines]\"); showing the scripted demo")
+            policy = "none"
+    if policy.lower() != "none":
         try:
             import coohoi_baselines.pretrained as pretrained
         except ImportError as err:
             raise UsageError(f"--policy needs the baselines extra ({err}): pip install -e \".[baselines]\"") from None
         with user_input("--policy"):
-            pretrained.load(args.policy)
-        r = run_policy_demo(args.out, args.policy, args.seconds, args.width, args.height, args.seed, args.start,
-                            **strip)
+            pretrained.load(policy)
+        r = run_policy_demo(args.out, policy, args.seconds or POLICY_SECONDS, args.width, args.height, args.seed,
+                            args.start, **strip)
         print(f"wrote {args.out}: {r['frames']} frames from a {args.start} start; box {r['distance']:.2f} m from its "
               "target at the end; stages: " + (", ".join(k for k, v in r.items() if v is True) or "none"))
         return 0
-    r = run_demo(args.out, args.seconds, args.width, args.height, args.seed, args.mass, **strip)
+    r = run_demo(args.out, args.seconds or SCRIPT_SECONDS, args.width, args.height, args.seed, args.mass, **strip)
     print(f"wrote {args.out}: {r['frames']} frames; box above its resting height "
           f"min {r['box_height_min']:.2f} / max {r['box_height_max']:.2f} / end {r['box_height_end']:.2f} m; "
           f"mean r_held {r['reward_held_mean']:.2f}")
@@ -151,15 +166,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = subparsers.add_parser("demo", help="scripted humanoid holding the box in CooHOI-Carry-v0 → video")
+    p = subparsers.add_parser("demo", help="the shipped carry policy (or a scripted humanoid) in CooHOI-Carry-v0 → video")
     p.add_argument("--out", default="demo.mp4", help=".mp4 or .gif")
-    p.add_argument("--seconds", type=positive_float, default=5.0)
+    p.add_argument("--seconds", type=positive_float, default=None,
+                   help=f"default {POLICY_SECONDS:g} with a policy (a carry takes that), {SCRIPT_SECONDS:g} scripted")
     p.add_argument("--width", type=positive_int, default=480)
     p.add_argument("--height", type=positive_int, default=360)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--mass", type=positive_float, default=5.0, help="box mass, kg")
-    p.add_argument("--policy", default=None, metavar="NAME",
-                   help="run a shipped policy (coohoi_baselines.pretrained) or a policy file instead of the script")
+    p.add_argument("--policy", default=DEFAULT_POLICY, metavar="NAME",
+                   help=f"a shipped policy (coohoi_baselines.pretrained) or a policy file (default {DEFAULT_POLICY}: "
+                        "it carries the box to the target and sets it down in 62 %% of holding starts); "
+                        "'none': the scripted controller")
     p.add_argument("--start", default="holding", choices=tuple(t for t in START_TYPES if t != "reference"),
                    help="with --policy: how the episode starts (default holding: box in the hands)")
     p.add_argument("--strip", default=None, metavar="OUT.png",

@@ -21,8 +21,8 @@ def test_cli_lists_commands_and_runs_demo(tmp_path, capsys):
     parser = cli.build_parser()
     names = set(parser._subparsers._group_actions[0].choices)
     assert {"demo", "render", "motions"} <= names
-    assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.5", "--width", "32", "--height", "24",
-                     "--strip", str(tmp_path / "s.png"), "--strip-frames", "4"]) == 0
+    assert cli.main(["demo", "--policy", "none", "--out", str(tmp_path / "d.gif"), "--seconds", "0.5", "--width", "32",
+                     "--height", "24", "--strip", str(tmp_path / "s.png"), "--strip-frames", "4"]) == 0
     assert "box above its resting height" in capsys.readouterr().out
     strip, video = imageio.v2.imread(tmp_path / "s.png"), imageio.mimread(tmp_path / "d.gif")
     assert strip.shape[:2] == (24, 4 * 32)  # four frames side by side: the first, ..., the last
@@ -39,3 +39,32 @@ def test_cli_registry_raises_for_a_missing_module_of_ours():
 
     with pytest.raises(ModuleNotFoundError, match="no_such_module"):
         cli.build_parser({"ghost": "coohoi_envs.no_such_module:add_parser"})
+
+
+def test_default_demo_is_the_shipped_carry_policy(tmp_path, capsys):
+    """The README's first command shows the learnt carry (issue 14: the default demo once it carries)."""
+    import pytest
+
+    pytest.importorskip("torch")
+    assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.3", "--width", "32",
+                     "--height", "24"]) == 0
+    said = capsys.readouterr().out
+    assert "frames from a holding start" in said and "box" in said
+    assert len(imageio.mimread(tmp_path / "d.gif")) == 10  # 0.3 s at 30 Hz, plus the first frame
+
+
+def test_default_demo_without_the_baselines_extra_falls_back_to_the_script(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_baselines(name, *a, **k):
+        if name.startswith("coohoi_baselines"):
+            raise ImportError("No module named 'coohoi_baselines'")
+        return real_import(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_baselines)
+    assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.2", "--width", "32",
+                     "--height", "24"]) == 0
+    said = capsys.readouterr().out
+    assert "showing the scripted demo" in said and "box above its resting height" in said
