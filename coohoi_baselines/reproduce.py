@@ -140,12 +140,12 @@ def plot_curves(runs: dict[str, Path], path: Path, title: str) -> Path:
             if key in m:
                 ax.plot(m["frames"], m[key], label=label)
             ax.set_title(name, fontsize=9)
+            ax.set_xlabel("frames (world-steps)", fontsize=8)
         if "eval/success" in m:  # the periodic deterministic evaluation (eval_every), % -> fraction
             pts = [(f, v / 100.0) for f, v in zip(m["frames"], m["eval/success"]) if v == v]
             if pts:
                 axes[-1].plot(*zip(*pts), "o--", ms=4, label=f"{label}: deterministic evaluation")
                 axes[-1].legend(fontsize=7)
-            ax.set_xlabel("frames (world-steps)", fontsize=8)
     axes[0].legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
