@@ -1,7 +1,8 @@
 """``coohoi demo``: the shipped carry policy, or a scripted humanoid, in ``CooHOI-Carry-v0``, to a video.
 
 By default it runs the shipped ``carry_put`` policy from a holding start (``run_policy_demo``).
-With ``--policy none`` (or without the baselines extra) it runs a scripted controller. The scripted controller needs no learning: the episode starts (reference-state init) from the
+With ``--policy none`` (or without the baselines extra) it runs a scripted controller, which
+needs no learning: the episode starts (reference-state init) from the
 standing hold at the end of the bundled pick-up clip, box squeezed between the hands; the
 script holds that pose as PD targets through the environment's action space, with an ankle
 feedback on the centre of mass (PD alone tips forward under the box's weight within 2 s). It
@@ -138,19 +139,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
     if args.strip is not None and not args.strip.endswith((".png", ".jpg")):
         raise UsageError(f"--strip {args.strip}: the strip must end in .png or .jpg")
     strip = dict(strip=args.strip, strip_frames=args.strip_frames)
-    policy = args.policy
-    if policy == DEFAULT_POLICY:
-        try:
-            import coohoi_baselines.pretrained  # noqa: F401
-        except ImportError:  # the env package alone: the scripted demo, which needs no torch
-            print(f"note: the default policy {DEFAULT_POLICY} needs the baselines extra "
-                  "(pip install -e \".[baselines]\"); showing the scripted demo")
-            policy = "none"
-    if policy.lower() != "none":
+    policy = None if args.policy.lower() == "none" else args.policy
+    if policy is not None:
         try:
             import coohoi_baselines.pretrained as pretrained
         except ImportError as err:
-            raise UsageError(f"--policy needs the baselines extra ({err}): pip install -e \".[baselines]\"") from None
+            if policy != DEFAULT_POLICY:
+                raise UsageError(f"--policy needs the baselines extra ({err}): pip install -e \".[baselines]\"") from None
+            # the env package alone: the scripted demo, which needs no torch
+            print(f"note: the default policy {DEFAULT_POLICY} needs the baselines extra "
+                  "(pip install -e \".[baselines]\"); showing the scripted demo")
+            policy = None
+    if policy is not None:
         with user_input("--policy"):
             pretrained.load(policy)
         r = run_policy_demo(args.out, policy, args.seconds or POLICY_SECONDS, args.width, args.height, args.seed,
