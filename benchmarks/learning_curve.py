@@ -57,20 +57,23 @@ def main(argv=None) -> int:
     snaps = snaps[:: args.every]
     if not snaps:
         raise SystemExit(f"no snap_<M>min.pt in {args.run}")
+    first = snaps[0]
     results: dict = {"curve": [], "reference": {}}
     stored = args.run / "learning_curve.json"
     if args.append and stored.exists():
         results = json.loads(stored.read_text())
-        done = {r["minutes"] for r in results["curve"] if all(s in r for s in args.starts)}
+        # rows (and reference rows) lacking one of --starts are redone, not kept beside their redo
+        results["curve"] = [r for r in results["curve"] if all(s in r for s in args.starts)]
+        if not all(s in ref for ref in results["reference"].values() for s in args.starts):
+            results["reference"] = {}
+        done = {r["minutes"] for r in results["curve"]}
         snaps = [q for q in snaps if int(re.findall(r"\d+", q.stem)[0]) not in done]
-    evaluators: dict[str, PeriodicEvaluator] = {}  # per start, built from the first snapshot's run config
+    # one evaluator per start, on the run's task (every snapshot of a run shares its config)
+    cfg = AmpConfig.from_dict(load_checkpoint(first, map_location="cpu")["config"])
+    evaluators = {s: PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, s, args.episodes, args.max_episode_steps, args.seed)
+                  for s in args.starts}
     for snap in snaps:
         ckpt = load_checkpoint(snap, map_location="cpu")
-        cfg = AmpConfig.from_dict(ckpt["config"])
-        for start in args.starts:
-            if start not in evaluators:
-                evaluators[start] = PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, start, args.episodes,
-                                                      args.max_episode_steps, args.seed)
         _, actor = load_policy(ckpt, "cpu")
         minutes = int(re.findall(r"\d+", snap.stem)[0])
         row = {"minutes": minutes, "frames": int(ckpt["frames"])}
@@ -81,10 +84,6 @@ def main(argv=None) -> int:
         if args.append:  # each row kept as it comes: a killed pass loses one snapshot at most
             stored.write_text(json.dumps(results, indent=1))
     results["curve"].sort(key=lambda r: r["minutes"])
-    if not evaluators and not args.no_reference and not results["reference"]:  # the references need an env
-        cfg = AmpConfig.from_dict(load_checkpoint(sorted(args.run.glob("snap_*min.pt"))[0], map_location="cpu")["config"])
-        evaluators = {s: PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, s, args.episodes, args.max_episode_steps, args.seed)
-                      for s in args.starts}
     for ctrl in () if args.no_reference or results["reference"] else REFERENCE_CONTROLLERS:
         results["reference"][ctrl.name] = {s: evaluate(None, evaluators[s], ctrl) for s in args.starts}
     print("| minutes | frames | " + " | ".join(f"{s} {c}" for s in args.starts for c in STAGE_COLS) + " |")

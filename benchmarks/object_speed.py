@@ -23,9 +23,9 @@ sys.path.insert(0, str(ROOT))
 from tensordict.nn import TensorDictModule  # noqa: E402
 
 from coohoi_baselines import pretrained  # noqa: E402
-from coohoi_baselines.common.envs import make_env  # noqa: E402
-from coohoi_baselines.common.evaluation import MAX_EVAL_WORLDS, PHYSICS_REASON, _core, run_episodes  # noqa: E402
-from coohoi_envs.config import START_TYPES, evaluation_kwargs  # noqa: E402
+from coohoi_baselines.common.evaluation import PHYSICS_REASON, _core, run_episodes  # noqa: E402
+from coohoi_baselines.common.periodic_eval import PeriodicEvaluator  # noqa: E402
+from coohoi_envs.config import START_TYPES  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -41,14 +41,11 @@ def main(argv=None) -> int:
         p.error(f"--episodes {args.episodes} must be >= 1")
     policy = pretrained.load(args.policy)
     actor = TensorDictModule(policy, in_keys=[("humanoid", "observation")], out_keys=[("humanoid", "action")])
-    kwargs = dict(evaluation_kwargs(policy.env_kwargs), init="default", start_mix={args.start: 1.0},
-                  max_episode_steps=args.max_episode_steps)
-    if args.bound is not None:
-        kwargs["fault_object_speed"] = args.bound
-    env = make_env("CooHOI-Carry-v0", min(args.episodes, MAX_EVAL_WORLDS), 1, "cpu", None, **kwargs)
+    task = dict(policy.env_kwargs) if args.bound is None else dict(policy.env_kwargs, fault_object_speed=args.bound)
+    env = PeriodicEvaluator("CooHOI-Carry-v0", task, args.start, args.episodes, args.max_episode_steps, args.seed).env
     core = _core(env)
     ov = core.idx.object_qvel
-    peak = np.zeros(core.B)  # this episode's peak speed per world (a world's step counter 1: a fresh episode)
+    peak = np.zeros(core.B)  # this episode's peak speed per world (a step counter of 0: a fresh episode)
     peaks: list[float] = []
 
     def hook() -> None:
