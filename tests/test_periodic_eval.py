@@ -10,7 +10,7 @@ pytest.importorskip("torchrl")
 
 from coohoi_baselines.amp.config import preset  # noqa: E402
 from coohoi_baselines.amp.trainer import AmpTrainer  # noqa: E402
-from coohoi_baselines.common.periodic_eval import PeriodicEvaluator, is_better  # noqa: E402
+from coohoi_baselines.common.periodic_eval import PeriodicEvaluator, eval_score, is_better  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 ENV = {"max_episode_steps": 6, "agent_distance": (1.0, 2.0), "target_distance": (1.0, 2.0)}
@@ -50,6 +50,18 @@ def test_better_is_success_then_fewer_falls():
     assert not is_better({"success": 9.0, "fell": 0.0}, a)
 
 
+def test_rank_compares_the_named_stages_in_order():
+    rank = ("lifted", "reached", "-fell")
+    a = {"success": 0.0, "lifted": 10.0, "reached": 30.0, "fell": 5.0}
+    assert eval_score(a, rank) == (10.0, 30.0, -5.0)
+    assert is_better({**a, "lifted": 11.0, "reached": 0.0, "fell": 90.0}, a, rank)
+    assert is_better({**a, "reached": 31.0}, a, rank)
+    assert is_better({**a, "fell": 4.0}, a, rank)
+    assert not is_better({**a, "success": 50.0, "lifted": 9.0}, a, rank)  # success is not in this rank
+    assert is_better({**a, "success": 50.0, "lifted": 9.0}, a)  # the default rank: success first
+    assert tiny(eval_rank="lifted,-fell").eval_rank == ("lifted", "-fell")  # --set's comma form
+
+
 def test_scores_logged_and_best_checkpoint_is_the_best_scoring_state(tmp_path):
     out = tmp_path / "run"
     tr = AmpTrainer(tiny(eval_every=2, total_frames=10_000), out, tensorboard=False)
@@ -86,6 +98,38 @@ def test_resume_keeps_the_best_score(tmp_path):
     again.close()
 
 
+def test_resume_with_other_evaluation_settings_scores_afresh(tmp_path):
+    out = tmp_path / "run"
+    tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
+    tr._evaluator = Scripted([0.0, 50.0])
+    tr.train(max_iterations=2, progress=False, save_final=False)
+    tr.close()
+    # holding-start scores cannot rank grip-start ones: the kept best is dropped and the resumed
+    # actor scored first, at the iteration it resumes from
+    again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000, eval_start="grip"), out,
+                       resume=True, tensorboard=False)
+    assert again.best_eval is None
+    again._evaluator = Scripted([5.0, 3.0])
+    again.train(max_iterations=2, progress=False, save_final=False)
+    assert again._evaluator.calls == 2
+    best = torch.load(out / "best.pt", weights_only=True)
+    assert best["iteration"] == 2 and best["best_eval"]["success"] == 5.0
+    assert best["best_eval"]["settings"]["eval_start"] == "grip"
+    again.close()
+    # the same settings keep it, also from a checkpoint written before settings were stored
+    ck = torch.load(out / "checkpoint.pt", weights_only=True)
+    del ck["best_eval"]["settings"]
+    torch.save(ck, out / "checkpoint.pt")
+    third = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000, eval_start="grip"), out,
+                       resume=True, tensorboard=False)
+    assert third.best_eval is not None and third.best_eval["success"] == 5.0
+    third.close()
+    fourth = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000, eval_start="grip",
+                             eval_rank=("lifted", "-fell")), out, resume=True, tensorboard=False)
+    assert fourth.best_eval is None  # another rank is another question
+    fourth.close()
+
+
 def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(tmp_path):
     tr = AmpTrainer(tiny(eval_every=1, total_frames=10_000,
                          env_kwargs={**ENV, "drop_termination": True}), tmp_path / "run", tensorboard=False)
@@ -107,7 +151,8 @@ def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(
 
 
 @pytest.mark.parametrize("field,value", [("eval_start", "sofa"), ("eval_every", -1), ("eval_episodes", 0),
-                                         ("eval_max_episode_steps", 1.5)])
+                                         ("eval_max_episode_steps", 1.5), ("eval_rank", "lifte"),
+                                         ("eval_rank", ""), ("eval_rank", ("success", "--fell"))])
 def test_bad_eval_fields_are_named(field, value):
     with pytest.raises(ValueError, match=field):
         tiny(**{field: value})
@@ -122,7 +167,7 @@ def test_cli_run_keeps_best_and_says_where(tmp_path, capsys):
                "--set", "eval_every=2", "eval_episodes=4", "eval_max_episode_steps=5", "eval_start=default"])
     assert rc == 0
     said = capsys.readouterr().out
-    assert f"best {out / 'best.pt'} (success 0.0 % of 4 default starts at iteration 0)" in said  # ties keep the first
+    assert f"best {out / 'best.pt'} (success 0.0 %, fell 0.0 % of 4 default starts at iteration 0)" in said  # ties keep the first
     assert torch.load(out / "best.pt", weights_only=True)["kind"] == "amp"
 
 

@@ -17,6 +17,7 @@ from typing import Any
 
 from coohoi_envs.cli import UsageError, nonnegative_int, positive_int, user_input
 
+from ..common.periodic_eval import stage_of
 from .config import PRESETS, apply_overrides, parse_assignments, preset
 
 # config field → the flag that sets it, so a config error names what the user typed
@@ -245,7 +246,8 @@ def run_training(args: argparse.Namespace, config_cls, trainer_cls, new_config) 
         trainer.close()
     curves = write_curves(out, f"coohoi train {args.algo}")
     best = trainer.best_eval
-    kept = (f"; best {out / 'best.pt'} (success {best['success']:.1f} % of {trainer.cfg.eval_episodes} "
+    ranked = ", ".join(f"{stage_of(r)} {best[stage_of(r)]:.1f} %" for r in trainer.cfg.eval_rank) if best else ""
+    kept = (f"; best {out / 'best.pt'} ({ranked} of {trainer.cfg.eval_episodes} "
             f"{trainer.cfg.eval_start} starts at iteration {best['iteration']})") if best else ""
     print(f"done: {trainer.iteration_count} iterations, {trainer.frames} frames; checkpoint {ckpt_path}; "
           f"curves {curves}{kept}")

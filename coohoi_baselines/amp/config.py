@@ -15,6 +15,7 @@ from coohoi_envs.config import START_TYPES
 
 from ..common.device import check_device_name
 from ..common.networks import NetConfig
+from ..common.periodic_eval import check_rank
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
 
@@ -94,8 +95,7 @@ class AmpConfig:
     critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
     # every eval_every iterations (0: never) the actor's mean plays eval_episodes episodes of
     # eval_max_episode_steps control steps from eval_start starts, always seed eval_seed, on SPEC's
-    # env (training-only aids off); the checkpoint scoring the best success (ties: fewer falls) is
-    # kept as best.pt beside checkpoint.pt, and the scores go to metrics.csv as eval/<stage>
+    # env (training-only aids off); the checkpoint scoring best under eval_rank is kept as best.pt beside checkpoint.pt, and the scores go to metrics.csv as eval/<stage>
     # (common/periodic_eval.py: a run's success swings between checkpoints)
     eval_every: int = 0
     eval_episodes: int = 128
@@ -104,6 +104,10 @@ class AmpConfig:
     # not one of coohoi evaluate's seeds (1000, 1001, ...): the episodes that pick best.pt would
     # otherwise be among those that report it, and the pick's luck would count as skill
     eval_seed: int = 100
+    # what best.pt keeps: stages compared in order, "-" = fewer is better. From default or grip
+    # starts no policy succeeds yet, so "success" alone ties at 0 and the pick would be by falls;
+    # there e.g. ("lifted", "reached", "-fell") picks the policy that got furthest
+    eval_rank: tuple = ("success", "-fell")
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)
@@ -189,6 +193,7 @@ class AmpConfig:
                 raise ValueError(f"{name} must be an int >= {lo}, got {v!r}")
         if self.eval_start not in START_TYPES:
             raise ValueError(f"eval_start={self.eval_start!r}; choose one of {START_TYPES}")
+        self.eval_rank = check_rank(self.eval_rank)
         self.init = str(self.init) if self.init else "none"
         for name in ("torch_threads", "env_threads"):
             v = getattr(self, name)

@@ -41,7 +41,7 @@ from ..common.envs import make_env
 from ..common.logger import ProgressBar, RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
-from ..common.periodic_eval import BEST_NAME, PeriodicEvaluator, is_better
+from ..common.periodic_eval import BEST_NAME, EVAL_SETTINGS, PeriodicEvaluator, is_better
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
@@ -561,13 +561,13 @@ class AmpTrainer:
         bar = ProgressBar(cfg.total_frames, self.frames, enabled=progress)  # quiets torchrl's INFO lines
         done_iters = 0
         try:
-            if self.iteration_count == 0 and self._evaluates_after(0):
-                # the starting actor is scored too (iteration 0): a fine-tune's best.pt is then never
-                # worse than what it started from (session 27's fine-tunes lost 25-33 points of holding
-                # success in their first 10 minutes)
+            if self.best_eval is None and self._evaluates_after(0):
+                # the starting actor is scored too (iteration 0, or a resume whose evaluation settings
+                # changed): best.pt is then never worse than what the run started from (session 27's
+                # fine-tunes lost 25-33 points of holding success in their first 10 minutes)
                 m0 = self.periodic_eval()
                 if self.logger is not None:
-                    self.logger.log(0, self.frames, m0)
+                    self.logger.log(self.iteration_count, self.frames, m0)
             while self.frames < cfg.total_frames and (max_iterations is None or done_iters < max_iterations):
                 m = self.iteration()
                 done_iters += 1
@@ -597,12 +597,23 @@ class AmpTrainer:
             self._evaluator = PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, cfg.eval_start, cfg.eval_episodes,
                                                 cfg.eval_max_episode_steps, cfg.eval_seed, self.device)
         scores = self._evaluator(self.actor)
-        if is_better(scores, self.best_eval):
-            self.best_eval = {**scores, "iteration": self.iteration_count, "frames": self.frames}
+        if is_better(scores, self.best_eval, cfg.eval_rank):
+            self.best_eval = {**scores, "iteration": self.iteration_count, "frames": self.frames,
+                              "settings": self._eval_settings()}
             if self.out_dir is not None:
                 self.save(self.out_dir / BEST_NAME)
                 (self.out_dir / "best.json").write_text(json.dumps(self.best_eval, indent=1))
         return {**{f"eval/{k}": v for k, v in scores.items()}, "eval/best_success": self.best_eval["success"]}
+
+    def _eval_settings(self) -> dict[str, Any]:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in
+                ((k, getattr(self.cfg, k, None)) for k in EVAL_SETTINGS)}
+
+    @staticmethod
+    def _stored_settings(ckpt: dict[str, Any]) -> dict[str, Any]:
+        # checkpoints before eval_rank kept no settings beside their best score: the saved config's
+        cfg = {"eval_rank": ["success", "-fell"], **ckpt.get("config", {})}
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in ((k, cfg.get(k)) for k in EVAL_SETTINGS)}
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
@@ -645,7 +656,11 @@ class AmpTrainer:
         self.collector.load_state_dict(ckpt["collector"])
         set_rng_state(ckpt["rng"], {"motion": self.np_rng})
         self.iteration_count, self.frames = int(ckpt["iteration"]), int(ckpt["frames"])
-        self.best_eval = dict(ckpt["best_eval"]) if ckpt.get("best_eval") else None
+        best = dict(ckpt["best_eval"]) if ckpt.get("best_eval") else None
+        # a best score measured under other settings (a resume with --set eval_start=...) is not
+        # comparable: the run scores afresh from its resumed state
+        self.best_eval = best if best is not None and best.get("settings", self._stored_settings(ckpt)) \
+            == self._eval_settings() else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
             self._apply_curriculum()

@@ -11,7 +11,7 @@ type, and keeps the checkpoint with the best score as ``best.pt``.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Sequence
 
 import torch
 
@@ -24,16 +24,40 @@ from .evaluation import MAX_EVAL_WORLDS, run_episodes, summarise
 BEST_NAME = "best.pt"
 
 
-def eval_score(metrics: dict[str, float]) -> tuple[float, float]:
-    """What "best" means: the higher success rate; between equal ones, the fewer falls."""
-    return metrics["success"], -metrics["fell"]
+DEFAULT_RANK = ("success", "-fell")
+# the settings a stored best score was measured under: a resumed run whose settings differ
+# scores afresh (a grip-start score cannot beat or lose to a holding-start one)
+EVAL_SETTINGS = ("eval_start", "eval_episodes", "eval_max_episode_steps", "eval_seed", "eval_rank")
 
 
-def is_better(new: dict[str, float], best: Optional[dict[str, float]]) -> bool:
-    """Whether ``new`` beats ``best`` (``None``: nothing kept yet)."""
+def stage_of(entry: str) -> str:
+    """The stage an ``eval_rank`` entry names (``-fell`` → ``fell``)."""
+    return entry[1:] if entry.startswith("-") else entry
+
+
+def check_rank(rank: Sequence[str]) -> tuple[str, ...]:
+    """``rank`` as a tuple of stage names (SPEC §6), each optionally prefixed ``-`` (fewer is better)."""
+    if isinstance(rank, str):
+        rank = [r for r in rank.split(",") if r]
+    rank = tuple(str(r).strip() for r in rank)
+    bad = [r for r in rank if stage_of(r) not in STAGES]
+    if not rank or bad:
+        raise ValueError(f"eval_rank={list(rank)!r}: each entry must be a stage of {STAGES}, optionally "
+                         "prefixed '-' (fewer is better), e.g. success,lifted,-fell")
+    return rank
+
+
+def eval_score(metrics: dict[str, float], rank: Sequence[str] = DEFAULT_RANK) -> tuple[float, ...]:
+    """What "best" means: the stages of ``rank`` compared in order (``-name``: fewer is better). The
+    default: the higher success rate; between equal ones, the fewer falls."""
+    return tuple(-metrics[stage_of(r)] if r.startswith("-") else metrics[r] for r in rank)
+
+
+def is_better(new: dict[str, float], best: Optional[dict[str, float]], rank: Sequence[str] = DEFAULT_RANK) -> bool:
+    """Whether ``new`` beats ``best`` (``None``: nothing kept yet) under ``rank``."""
     if best is None:
         return True
-    return eval_score(new) > eval_score(best)
+    return eval_score(new, rank) > eval_score(best, rank)
 
 
 class PeriodicEvaluator:
@@ -66,4 +90,4 @@ class PeriodicEvaluator:
         self.env.close()
 
 
-__all__ = ["BEST_NAME", "PeriodicEvaluator", "eval_score", "is_better"]
+__all__ = ["BEST_NAME", "DEFAULT_RANK", "EVAL_SETTINGS", "PeriodicEvaluator", "check_rank", "eval_score", "is_better", "stage_of"]
