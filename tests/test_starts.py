@@ -9,7 +9,7 @@ import pytest
 
 import coohoi_envs  # noqa: F401
 from coohoi_envs.terms import reference_terms
-from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig
+from coohoi_envs.config import PRESETS, START_TYPES, TRAINING_ONLY_FIELDS, CarryConfig, evaluation_kwargs
 from coohoi_envs.core import CarryCore
 from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
@@ -239,6 +239,28 @@ def test_lift_start_squeezes_the_box_between_floor_and_carry_height_at_rest():
     np.testing.assert_allclose(near.target_pos[:, :2] - near._xpos[:, near.idx.object_body, :2], 0.5 * full, atol=1e-9)
     with pytest.raises(ValueError, match="lift starts need a single agent"):
         CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"lift": 1.0}), num_worlds=1)
+
+
+def test_lift_phase_draws_lift_starts_from_a_share_of_the_lift():
+    """lift_phase (lo, hi): lift starts from that share of the lift's time, the same draws otherwise;
+    put-down starts and evaluation keep the whole lift (a training aid)."""
+    def make(kind="lift", **kw):
+        core = CarryCore(CarryConfig(start_mix={kind: 1.0}, **kw, **PRESETS["easy_aligned"]), num_worlds=64, seed=5)
+        core.reset()
+        return core
+
+    full, low, high = make(), make(lift_phase=(0.0, 0.3)), make(lift_phase=(0.7, 1.0))
+    b_full, b_low, b_high = bottom_height(full), bottom_height(low), bottom_height(high)
+    assert b_low.max() < 0.25 and b_high.min() > 0.3 and b_full.min() < 0.1 < 0.5 < b_full.max(), (b_low.max(), b_high.min())
+    np.testing.assert_array_equal(low.variant, full.variant)  # only the clip time moved
+    np.testing.assert_array_equal(low.handle, full.handle)
+    put, put_low = make("put_down"), make("put_down", lift_phase=(0.0, 0.3))
+    np.testing.assert_array_equal(put._qpos, put_low._qpos)
+    assert "lift_phase" in TRAINING_ONLY_FIELDS and "lift_phase" not in evaluation_kwargs({"lift_phase": (0.0, 0.3)})
+    assert CarryConfig(lift_phase=[0, 0.5]).lift_phase == (0.0, 0.5)
+    for bad in [(0.5, 0.5), (-0.1, 0.5), (0.2, 1.2), (0.1,), "low", (0.0, float("nan"))]:
+        with pytest.raises(ValueError, match="lift_phase"):
+            CarryConfig(lift_phase=bad)
 
 
 def test_put_down_start_is_a_lift_pose_with_the_target_near_the_held_box():

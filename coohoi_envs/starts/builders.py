@@ -157,13 +157,15 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
 
 
 def lift_start(asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndarray, rng: np.random.Generator,
-               rows: np.ndarray) -> Start:
+               rows: np.ndarray, phase: tuple[float, float] = (0.0, 1.0)) -> Start:
     """Lift starts: a pick-up clip frame between its grip frame and the top of the lift (``lift_frames``),
-    placed at the drawn position and heading with the box in the hands, humanoid and box at rest."""
+    placed at the drawn position and heading with the box in the hands, humanoid and box at rest.
+    ``phase`` (lo, hi): the share of the lift's time the frame is drawn from (``CarryConfig.lift_phase``)."""
     first, last = lift_frames(library)
     c = _cached_frames(library)["clip"]
     fps = float(library.fps[c])
-    t = ((first - library.frame_offset[c]) / fps, (last - library.frame_offset[c]) / fps)
+    t0, t1 = (first - library.frame_offset[c]) / fps, (last - library.frame_offset[c]) / fps
+    t = (t0 + phase[0] * (t1 - t0), t0 + phase[1] * (t1 - t0))
     clips = np.arange(library.num_clips) == c
     return reference_start(asset, library, d, handle_mats, rng, rows, clips=clips, velocity_scale=0.0, time_range=t)
 
@@ -254,7 +256,7 @@ def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 def _lift_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
     return _nearer_target(core, d, rows, lift_start(core.asset, core.motions, d, core.pool.handle_mat[0],
-                                                    core.rng, rows))
+                                                    core.rng, rows, core.cfg.lift_phase))
 
 
 def _nearer_target(core, d: EpisodeDraw, rows: np.ndarray, st: Start) -> Start:
