@@ -84,12 +84,18 @@ def test_scores_logged_and_best_checkpoint_is_the_best_scoring_state(tmp_path):
     tr.close()
 
 
-def test_resume_keeps_the_best_score(tmp_path):
+def _two_iterations_best_50(tmp_path):
+    """A run of 2 iterations, scored 0 % at iteration 0 and 50 % at 2, checkpointed at 2."""
     out = tmp_path / "run"
     tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
     tr._evaluator = Scripted([0.0, 50.0])
     tr.train(max_iterations=2, progress=False, save_final=False)
     tr.close()
+    return out
+
+
+def test_resume_keeps_the_best_score(tmp_path):
+    out = _two_iterations_best_50(tmp_path)
     again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, resume=True, tensorboard=False)
     assert again.best_eval["success"] == 50.0 and again.best_eval["iteration"] == 2
     again._evaluator = Scripted([40.0])  # worse (and no iteration-0 evaluation on resume): best.pt stays iteration 2's
@@ -99,11 +105,7 @@ def test_resume_keeps_the_best_score(tmp_path):
 
 
 def test_resume_with_other_evaluation_settings_scores_afresh(tmp_path):
-    out = tmp_path / "run"
-    tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
-    tr._evaluator = Scripted([0.0, 50.0])
-    tr.train(max_iterations=2, progress=False, save_final=False)
-    tr.close()
+    out = _two_iterations_best_50(tmp_path)
     # holding-start scores cannot rank grip-start ones: the kept best is dropped and the resumed
     # actor scored first, at the iteration it resumes from
     again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000, eval_start="grip"), out,
