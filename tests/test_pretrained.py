@@ -131,12 +131,14 @@ def test_the_shipped_policy_loads_and_runs_on_its_own_config(name):
 
 
 def test_the_fine_tuned_put_down_policy_loads_and_names_its_start():
-    """carry_put is carry_hold fine-tuned (a snapshot of session 26's run): its card names the policy it started from."""
+    """carry_put is carry_hold fine-tuned (sessions 26-28): its card names the policy it started from and the
+    training-only lift practice, which its env_kwargs (what it is evaluated on) leave out."""
     import gymnasium as gym
 
     pol = pretrained.load("carry_put")
     card = pol.card
     assert "--init carry_hold" in card["command"] and "put_prior_coeff=1.0" in card["command"]
+    assert "lift_phase=(0.0,0.45)" in card["command"] and "lift_phase" not in pol.env_kwargs
     assert card["frames"] > 1_000_000 and any("Success Rate (%)" in t for t in card["evaluation"].values())
     env = gym.make_vec("CooHOI-Carry-v0", num_envs=3, **dict(pol.env_kwargs, start_mix={"holding": 1.0}))
     obs, _ = env.reset(seed=0)
