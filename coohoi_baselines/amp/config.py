@@ -15,7 +15,7 @@ from coohoi_envs.config import START_TYPES
 
 from ..common.device import check_device_name
 from ..common.networks import NetConfig
-from ..common.periodic_eval import check_rank
+from ..common.periodic_eval import DEFAULT_RANK, check_rank
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
 
@@ -107,7 +107,7 @@ class AmpConfig:
     # what best.pt keeps: stages compared in order, "-" = fewer is better. From default or grip
     # starts no policy succeeds yet, so "success" alone ties at 0 and the pick would be by falls;
     # there e.g. ("lifted", "reached", "-fell") picks the policy that got furthest
-    eval_rank: tuple = ("success", "-fell")
+    eval_rank: tuple = DEFAULT_RANK
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)

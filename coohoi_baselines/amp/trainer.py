@@ -41,7 +41,7 @@ from ..common.envs import make_env
 from ..common.logger import ProgressBar, RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
-from ..common.periodic_eval import BEST_NAME, EVAL_SETTINGS, PeriodicEvaluator, is_better
+from ..common.periodic_eval import BEST_NAME, DEFAULT_RANK, EVAL_SETTINGS, PeriodicEvaluator, is_better
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
@@ -605,15 +605,17 @@ class AmpTrainer:
                 (self.out_dir / "best.json").write_text(json.dumps(self.best_eval, indent=1))
         return {**{f"eval/{k}": v for k, v in scores.items()}, "eval/best_success": self.best_eval["success"]}
 
-    def _eval_settings(self) -> dict[str, Any]:
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in
-                ((k, getattr(self.cfg, k, None)) for k in EVAL_SETTINGS)}
-
     @staticmethod
-    def _stored_settings(ckpt: dict[str, Any]) -> dict[str, Any]:
+    def _settings(get: Callable[[str], Any]) -> dict[str, Any]:
+        """The evaluation settings (``EVAL_SETTINGS``) read through ``get``, tuples as lists (as a checkpoint holds them)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in ((k, get(k)) for k in EVAL_SETTINGS)}
+
+    def _eval_settings(self) -> dict[str, Any]:
+        return self._settings(lambda k: getattr(self.cfg, k, None))
+
+    def _stored_settings(self, ckpt: dict[str, Any]) -> dict[str, Any]:
         # checkpoints before eval_rank kept no settings beside their best score: the saved config's
-        cfg = {"eval_rank": ["success", "-fell"], **ckpt.get("config", {})}
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in ((k, cfg.get(k)) for k in EVAL_SETTINGS)}
+        return self._settings({"eval_rank": list(DEFAULT_RANK), **ckpt.get("config", {})}.get)
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
