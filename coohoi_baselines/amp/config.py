@@ -95,7 +95,8 @@ class AmpConfig:
     critic_warmup_iters: int = 0  # critic-only updates before the actor (and its obs normaliser) train
     # every eval_every iterations (0: never) the actor's mean plays eval_episodes episodes of
     # eval_max_episode_steps control steps from eval_start starts, always seed eval_seed, on SPEC's
-    # env (training-only aids off); the checkpoint scoring best under eval_rank is kept as best.pt beside checkpoint.pt, and the scores go to metrics.csv as eval/<stage>
+    # env (training-only aids off); the checkpoint scoring best under eval_rank is kept as best.pt
+    # beside checkpoint.pt, and the scores go to metrics.csv as eval/<stage>
     # (common/periodic_eval.py: a run's success swings between checkpoints)
     eval_every: int = 0
     eval_episodes: int = 128
