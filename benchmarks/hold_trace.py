@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_envs.config import START_TYPES, CarryConfig, evaluation_kwargs  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
+from coohoi_envs.scripted.episodes import episode_steps, policy_controller  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 from coohoi_envs.terms.terminations import dropped  # noqa: E402
 
@@ -36,26 +37,20 @@ def trace(policy, start: str, worlds: int, seconds: int, seed: int) -> dict:
     cfg = CarryConfig(**dict(evaluation_kwargs(policy.env_kwargs), start_mix={start: 1.0}))
     core = CarryCore(cfg, num_worlds=worlds, seed=seed)
     core.reset()
-    res = core.compute(rewards=False)
     per_second = round(1.0 / core.dt)
-    steps = min(cfg.max_episode_steps, seconds * per_second)
-    done, fell, was_lifted, drop = (np.zeros(worlds, bool) for _ in range(4))
+    fell, was_lifted, drop = (np.zeros(worlds, bool) for _ in range(3))
     up, root = [], []
     lifted_stage = STAGES.index("lifted")
-    for t in range(steps):
-        with torch.no_grad():
-            actions = policy(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
-        res = core.step(actions[:, None])
-        live = ~done
+    for s in episode_steps(core, policy_controller(policy), seconds * per_second):
+        res, live = s.result, s.live
         now_up = res.bottom >= cfg.lift_threshold
         fell |= live & (res.reason == REASONS.index("fall"))
         was_lifted |= live & core.stage_flags[:, lifted_stage]
         obj = core._xpos[:, core.idx.object_body]
         drop |= live & dropped(was_lifted, now_up, obj, core.target_pos, cfg.near_radius)
-        done |= live & (res.terminated | res.truncated)
-        if (t + 1) % per_second == 0:
-            up.append(float(np.mean(~done & now_up)))
-            root.append(float(np.median(core._xpos[~done, core.idx.body[0, 0], 2])) if (~done).any() else float("nan"))
+        if (s.t + 1) % per_second == 0:
+            up.append(float(np.mean(~s.done & now_up)))
+            root.append(float(np.median(core._xpos[~s.done, core.idx.body[0, 0], 2])) if (~s.done).any() else float("nan"))
     return {"up": up, "root": root, "fell": float(fell.mean()), "lifted": float(was_lifted.mean()),
             "dropped": float(drop.mean())}
 

@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_envs.config import CarryConfig, evaluation_kwargs  # noqa: E402
 from coohoi_envs.core import REASONS, CarryCore  # noqa: E402
-from coohoi_envs.humanoid import action_map  # noqa: E402
+from coohoi_envs.scripted.episodes import episode_steps, hold_start_pose  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 HEIGHT_BINS = (0.0, 0.2, 0.4, 0.8)  # m, the start's box bottom; the carry holds it at 0.4–0.8
@@ -44,18 +44,16 @@ def trace(act, env_kwargs: dict, worlds: int, seed: int) -> dict:
     obj = core._xpos[:, core.idx.object_body]
     start_dist = np.linalg.norm(obj[:, :2] - core.target_pos[:, :2], axis=1)
     # hold the start pose: PD targets at the start's joint angles (the evaluation's reference)
-    hold = action_map().actions(core.dof_pos()).astype(np.float32) if act is None else None
-    done, fell, success = (np.zeros(worlds, bool) for _ in range(3))
+    controller = hold_start_pose() if act is None else (lambda obs, core: act(obs))
+    fell, success = (np.zeros(worlds, bool) for _ in range(2))
     bottom_sum, live_steps = 0.0, 0
-    for _ in range(cfg.max_episode_steps):
-        res = core.step(hold if act is None else act(res.obs[:, 0])[:, None])
-        live = ~done
+    for s in episode_steps(core, controller, cfg.max_episode_steps):
+        res, live = s.result, s.live
         bottom_sum += float(res.bottom[live].sum())
         live_steps += int(live.sum())
         fell |= live & (res.reason == REASONS.index("fall"))
         success |= live & core.stage_flags[:, STAGES.index("success")]
-        done |= live & (res.terminated | res.truncated)
-        if done.all():
+        if s.done.all():
             break
     return {"start_bottom": start_bottom, "start_dist": start_dist, "success": success, "fell": fell,
             "mean_bottom": bottom_sum / max(live_steps, 1)}

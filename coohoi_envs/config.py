@@ -95,6 +95,11 @@ class CarryConfig:
     # keeps the box up from 84-100 % of lift starts beginning 0.15 m or more up and from 0-10 % below
     # (a third of the lift's time), so practice can be put where the lift is not yet learnt
     lift_phase: tuple = (0.0, 1.0)
+    # a training aid, not SPEC: grip starts draw their pose from this share (lo, hi) of the pick-up
+    # clip's reach-in (0: its first frame, standing at the box; 1: the grip frame, the default)
+    # at the clip's box size. Session 28: from the grip frame carry_put lifts 84 %, from the
+    # pre-grasp pose (0.37 s earlier in the clip) it closes the hands in 6-14 %, after a walk never
+    grip_phase: tuple = (1.0, 1.0)
     # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
     # short walks first; 1 = the drawn distance). Single-agent.
     approach_scale: float = 1.0
@@ -213,6 +218,7 @@ class CarryConfig:
             raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
         object.__setattr__(self, "lift_phase", check_lift_phase(self.lift_phase))
+        object.__setattr__(self, "grip_phase", check_grip_phase(self.grip_phase))
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius",
                      "fall_root_height", "fault_object_speed"):
@@ -275,13 +281,24 @@ def _check_fraction(name: str, scale: Any) -> float:
     return float(scale)
 
 
+def _phase_pair(phase: Any) -> bool:
+    return isinstance(phase, (tuple, list)) and len(phase) == 2 and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in phase)
+
+
 def check_lift_phase(phase: Any) -> tuple[float, float]:
     """``phase`` as (lo, hi) floats with 0 <= lo < hi <= 1, or a ValueError naming it."""
-    ok = isinstance(phase, (tuple, list)) and len(phase) == 2 and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in phase)
-    if not ok or not 0 <= phase[0] < phase[1] <= 1:
+    if not _phase_pair(phase) or not 0 <= phase[0] < phase[1] <= 1:
         raise ValueError(f"lift_phase={phase!r} must be (lo, hi) with 0 <= lo < hi <= 1 (shares of the lift's "
                          "time, 0 the grip frame, 1 the top), e.g. (0.0, 0.4)")
+    return float(phase[0]), float(phase[1])
+
+
+def check_grip_phase(phase: Any) -> tuple[float, float]:
+    """``phase`` as (lo, hi) floats with 0 <= lo <= hi <= 1, or a ValueError naming it."""
+    if not _phase_pair(phase) or not 0 <= phase[0] <= phase[1] <= 1:
+        raise ValueError(f"grip_phase={phase!r} must be (lo, hi) with 0 <= lo <= hi <= 1 (shares of the pick-up "
+                         "clip's reach-in, 0 standing at the box, 1 the grip frame), e.g. (0.0, 1.0)")
     return float(phase[0]), float(phase[1])
 
 
@@ -292,7 +309,8 @@ def check_holding_target_scale(scale: Any) -> float:
 
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
-TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0)}
+TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
+                                           "grip_phase": (1.0, 1.0)}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

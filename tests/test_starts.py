@@ -15,7 +15,8 @@ from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.rotations import yaw_of
 from coohoi_envs.scripted.start_stability import start_stability
-from coohoi_envs.starts.builders import bottom_height, grip_frame, lift_frames, pre_grasp_frame
+from coohoi_envs.starts.builders import (bottom_height, grip_frame, lift_frames, pre_grasp_frame, reach_frames,
+                                          reach_in_frames)
 
 CODE = {name: i for i, name in enumerate(START_TYPES)}
 
@@ -424,3 +425,41 @@ def test_walking_clips_must_be_object_free_clips_of_the_motion_set():
         CarryCore(CarryConfig(start_mix={"walking": 1.0}, walking_clips=("carry_forward",)), num_worlds=1)
     with pytest.raises(ValueError, match="walking_clips"):
         CarryCore(CarryConfig(walking_clips=()), num_worlds=1)
+
+
+def test_grip_phase_draws_grip_starts_from_the_reach_in():
+    """grip_phase (lo, hi): grip starts from that share of the pick-up clip's reach-in (0 its first
+    frame, standing at the box; 1 the grip frame), box at the clip's size and resting, humanoid at
+    rest and up under PD; (1, 1), the default and the evaluation's, is the grip frame itself."""
+    def make(**kw):
+        core = CarryCore(CarryConfig(start_mix={"grip": 1.0}, **kw, **PRESETS["easy_aligned"]), num_worlds=64, seed=3)
+        core.reset()
+        return core
+
+    grip, point, reach, crouch = make(), make(grip_phase=(1.0, 1.0)), make(grip_phase=(0.0, 1.0)), make(grip_phase=(0.0, 0.0))
+    np.testing.assert_array_equal(point._qpos, grip._qpos)  # the default draws nothing more
+    lib = grip.motions
+    first, last = reach_frames(lib)
+    assert first == lib.frame_offset[int(np.flatnonzero(np.asarray(lib.clip_names) == "pick_up")[0])]
+    assert last == grip_frame(lib) and first < pre_grasp_frame(lib) < last
+    dof = crouch.idx.dof_qpos[0]
+    np.testing.assert_allclose(crouch._qpos[:, dof], np.broadcast_to(lib.qpos[first, 7:], (64, 28)))
+    # upright at the box at phase 0, crouched at the grip frame; the reach-in spreads over both
+    z = reach._qpos[:, 2]
+    assert crouch._qpos[:, 2].min() > grip._qpos[:, 2].max() + 0.3
+    assert np.ptp(z) > 0.3 and grip._qpos[:, 2].min() - 0.01 < z.min() and z.max() < crouch._qpos[:, 2].max() + 0.01
+    for core in (reach, crouch):
+        assert np.all(core.start_type == CODE["grip"]) and np.abs(core._qvel).max() == 0.0
+        np.testing.assert_allclose(core.scale, 1.0)  # the clip's box, as in the clip
+        np.testing.assert_allclose(bottom_height(core), 0.0, atol=1e-6)
+    np.testing.assert_array_equal(reach.variant, grip.variant)
+    draws = reach_in_frames(lib, np.random.default_rng(0), 4000, (0.5, 0.75))
+    lo, hi = round(first + 0.5 * (last - first)), round(first + 0.75 * (last - first))
+    assert draws.min() == lo and draws.max() == hi
+    st = start_stability("grip", worlds=32, seconds=1.0, seed=0, grip_phase=(0.0, 1.0))
+    assert st["up"] >= 0.9 and st["start_type_share"] == 1.0, st
+    assert "grip_phase" in TRAINING_ONLY_FIELDS and "grip_phase" not in evaluation_kwargs({"grip_phase": (0.0, 1.0)})
+    assert CarryConfig(grip_phase=[0, 1]).grip_phase == (0.0, 1.0)
+    for bad in [(0.6, 0.5), (-0.1, 0.5), (0.2, 1.2), (0.1,), "low", (0.0, float("nan")), (True, 1.0)]:
+        with pytest.raises(ValueError, match="grip_phase"):
+            CarryConfig(grip_phase=bad)

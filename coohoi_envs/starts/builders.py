@@ -7,7 +7,9 @@ Eight start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_m
 - ``stand_point``: at the drawn handle, facing it, in the pick-up clip's pre-grasp pose (crouched,
   hands open beside the grip faces), box resting, at rest — the start of the lift;
 - ``grip``: as ``stand_point``, in the pick-up clip's last frame before the lift (hands squeezed
-  into the grip faces, box still resting, at the clip's size) — the start of the lift alone;
+  into the grip faces, box still resting, at the clip's size) — the start of the lift alone; with
+  ``CarryConfig.grip_phase`` (training only), a frame of the reach-in before it instead, from the
+  clip's first (standing at the box) to the grip frame — the grip's reverse curriculum;
 - ``lift``: a pick-up clip frame during the lift, from the grip frame to the box's highest point
   (hands squeezing, box bottom 0–0.7 m up), at rest — the lift's reverse curriculum between
   ``grip`` (box on the floor) and ``holding`` (box up);
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import weakref
 from functools import lru_cache
+from typing import Optional
 
 import numpy as np
 
@@ -108,7 +111,7 @@ def _pick_up_frames(library) -> dict:
 
 
 def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray,
-                      squeeze: bool = False) -> Start:
+                      squeeze: bool = False, frames: Optional[np.ndarray] = None) -> Start:
     """Humanoids of ``rows`` in the pre-grasp pose at their drawn handle, facing it; box at rest.
 
     The pose keeps the clip's distance from the handle's outer face (the crouch's knees stay
@@ -116,24 +119,31 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     size scale (the arms pass just over its top edges; larger boxes measured penetrating) or less,
     so the hands stay HAND_CLEARANCE outside its side faces; smaller boxes keep their scale.
     ``squeeze``: the grip pose instead (``grip_frame``), the box at the clip's size so the hands
-    press into its faces as in the clip.
+    press into its faces as in the clip; ``frames`` (len(rows),): with ``squeeze``, these global
+    pick-up clip frames instead of the grip frame (``reach_frames``' range: the reach-in practice
+    of ``CarryConfig.grip_phase``), the box at the clip's size too.
     """
-    g = grip_frame(library) if squeeze else pre_grasp_frame(library)
-    c = _cached_frames(library)["clip"]
-    clip_half = 0.5 * library.object_size[c]
-    # the clip frame relative to its box: heading frame of the humanoid, which faces the box
-    yaw0 = yaw_of(library.qpos[g, 3:7][None])[0]
-    to_local = quat_from_yaw(np.array([-yaw0]))[0]
-    root_rel = quat_rotate(to_local, library.qpos[g, :3] - library.object_pos[g])  # box centre → root
-    hands_rel = quat_rotate(to_local[None], library.body_pos[g, list(HAND_INDEX)] - library.object_pos[g])
-    face_dist = -root_rel[0] - clip_half[0]  # root behind the box's near face
-
     w = rows
     k, A = w.size, d.agent_yaw.shape[1]
+    if frames is None:
+        g = np.full(k, grip_frame(library) if squeeze else pre_grasp_frame(library))
+    elif squeeze:
+        g = np.asarray(frames, dtype=np.int64)
+    else:
+        raise ValueError("stand_point_start: frames need squeeze=True (the box at the clip's size)")
+    c = _cached_frames(library)["clip"]
+    clip_half = 0.5 * library.object_size[c]
+    # each row's clip frame relative to its box: heading frame of the humanoid, which faces the box
+    yaw0 = yaw_of(library.qpos[g, 3:7])
+    to_local = quat_from_yaw(-yaw0)
+    root_rel = quat_rotate(to_local, library.qpos[g, :3] - library.object_pos[g])  # box centre → root
+    hands_rel = quat_rotate(to_local[:, None], library.body_pos[g][:, list(HAND_INDEX)] - library.object_pos[g][:, None])
+    face_dist = -root_rel[:, 0] - clip_half[0]  # root behind the box's near face
+
     h = d.handle[w, 0]
     h_center = np.stack([x.center for x in asset.handles])[h]  # object frame, unscaled
     h_half = np.stack([x.half_extents for x in asset.handles])[h]  # along the handle frame's axes
-    reach = np.abs(hands_rel[:, 1]).min() - hand_radius() - HAND_CLEARANCE
+    reach = np.abs(hands_rel[..., 1]).min(axis=1) - hand_radius() - HAND_CLEARANCE
     clip_scale = clip_half.mean() / asset.half_extents.mean()  # the upper arms pass just over its top edges
     d.scale[w] = clip_scale if squeeze else np.minimum(d.scale[w], np.minimum(reach / h_half[:, 1], clip_scale))
     s = d.scale[w]
@@ -145,15 +155,30 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
     held = d.object_pos[w, :2] + np.einsum("nij,nj->ni", obj_mat, h_center * s[:, None])[:, :2]
     face = held - (h_half[:, 0] * s)[:, None] * fwd  # centre of the handle's outer face
-    root_xy = face - face_dist * fwd + root_rel[1] * left
+    root_xy = face - face_dist[:, None] * fwd + root_rel[:, 1:2] * left
     d.agent_pos[w, 0] = root_xy
     d.agent_yaw[w, 0] = heading
 
-    qpos = np.repeat(library.qpos[g][None, None], k, axis=0).repeat(A, axis=1)
+    qpos = np.repeat(library.qpos[g][:, None], A, axis=1)
     qpos[:, 0, :2] = root_xy
-    qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), np.broadcast_to(library.qpos[g, 3:7], (k, 4)))
+    qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), library.qpos[g, 3:7])
     return Start(rows=w, qpos=qpos, qvel=np.zeros((k, A, library.qvel.shape[1])),
                  object_rows=np.zeros(0, dtype=np.int64), object_qvel=np.zeros((0, 6)))
+
+
+def reach_frames(library) -> tuple[int, int]:
+    """(first, last) global frame indices of the pick-up clip's reach-in: its first frame (standing
+    up at the box, hands over it) to the grip frame (crouched, hands squeezed into the faces)."""
+    f = _cached_frames(library)
+    return int(library.frame_offset[f["clip"]]), f["grip"]
+
+
+def reach_in_frames(library, rng: np.random.Generator, n: int, phase: tuple[float, float]) -> np.ndarray:
+    """(n,) global frames drawn uniformly from the share ``phase`` (lo, hi) of ``reach_frames``
+    (0: the clip's first frame, 1: the grip frame; ``CarryConfig.grip_phase``)."""
+    first, last = reach_frames(library)
+    lo, hi = (int(round(first + p * (last - first))) for p in phase)
+    return rng.integers(lo, hi + 1, size=n)
 
 
 def lift_start(asset: ObjectAsset, library, d: EpisodeDraw, handle_mats: np.ndarray, rng: np.random.Generator,
@@ -240,7 +265,9 @@ def _stand_point_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 
 def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
-    return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0], squeeze=True)
+    phase = core.cfg.grip_phase
+    frames = None if phase == (1.0, 1.0) else reach_in_frames(core.motions, core.rng, rows.size, phase)
+    return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0], squeeze=True, frames=frames)
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
@@ -294,4 +321,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "grip_frame", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
+           "clips_tagged", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
