@@ -52,3 +52,29 @@ def test_resume_refuses_shape_changes_and_bad_values_with_exit_2(tmp_path, capsy
     err = capsys.readouterr().err
     assert named in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert torch.load(out / "checkpoint.pt", weights_only=True)["iteration"] == 1  # nothing ran
+
+
+def test_exploration_log_std_sets_the_fixed_sigma_and_a_resume_can_lower_it(tmp_path, capsys):
+    """net.log_std_init is frozen on resume (the net's shape); exploration_log_std sets the fixed σ
+    of a new run or of a resumed one over the checkpoint's, the weights continuing unchanged."""
+    out = tmp_path / "run"
+    assert _run(out, "--total-frames", "64") == 0
+    first = torch.load(out / "checkpoint.pt", weights_only=True)["models"]["policy"]
+    assert torch.allclose(first["log_std"], torch.full_like(first["log_std"], -2.9))  # the net's (AMP's)
+    assert _run(out, "--resume", "--total-frames", "96", "--set", "exploration_log_std=-3.7") == 0
+    ck = torch.load(out / "checkpoint.pt", weights_only=True)
+    assert ck["config"]["exploration_log_std"] == -3.7 and ck["iteration"] == 3
+    assert torch.equal(ck["models"]["policy"]["log_std"], torch.full_like(first["log_std"], -3.7))
+    assert _run(out, "--resume", "--total-frames", "128") == 0  # kept by later resumes
+    after = torch.load(out / "checkpoint.pt", weights_only=True)["models"]["policy"]
+    assert torch.equal(after["log_std"], torch.full_like(first["log_std"], -3.7))
+    fresh = tmp_path / "fresh"
+    assert _run(fresh, "--total-frames", "32", "--set", "exploration_log_std=-4") == 0
+    new = torch.load(fresh / "checkpoint.pt", weights_only=True)["models"]["policy"]["log_std"]
+    assert torch.equal(new, torch.full_like(new, -4.0))
+    capsys.readouterr()
+    for bad, said in (("exploration_log_std=3", "exploration_log_std must be None or a number in [-10, 1]"),
+                      ("exploration_log_std=-3 net.learn_log_std=True", "it needs net.learn_log_std=False")):
+        assert _run(tmp_path / "bad", "--total-frames", "32", "--set", *bad.split()) == 2
+        err = capsys.readouterr().err
+        assert said in err and "Traceback" not in err

@@ -55,6 +55,11 @@ class AmpConfig:
     # released AMP/ASE code: coefficient of the loss on Gaussian action means outside [-1, 1]
     # (sum over action dims of the squared excess, batch mean); 0 switches it off
     bounds_loss_coeff: float = 10.0
+    # the fixed-σ actor's exploration log σ from this run (or resume) on, over net.log_std_init and
+    # net.leg_log_std, which a resume cannot change; None: the net's. A σ schedule by hand: resume
+    # with a lower one. Session 29: under AMP's σ 0.055 carry_put gets within 0.3 m of the stand
+    # point from 72 % of default starts but never stands still there, its deterministic mean 36 %
+    exploration_log_std: Optional[float] = None
     # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
     # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
@@ -200,6 +205,12 @@ class AmpConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 0:
                 raise ValueError(f"{name} must be an int >= 0, got {v!r}")
+        v = self.exploration_log_std
+        if v is not None:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and -10 <= v <= 1):
+                raise ValueError(f"exploration_log_std must be None or a number in [-10, 1] (log σ; AMP's -2.9), got {v!r}")
+            if self.net.learn_log_std:
+                raise ValueError(f"exploration_log_std={v!r} sets a fixed σ: it needs net.learn_log_std=False")
         if not isinstance(self.bounds_loss_coeff, (int, float)) or self.bounds_loss_coeff < 0:
             raise ValueError(f"bounds_loss_coeff must be a number >= 0, got {self.bounds_loss_coeff!r}")
         if not isinstance(self.lift_prior_coeff, (int, float)) or self.lift_prior_coeff < 0:

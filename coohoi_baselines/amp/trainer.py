@@ -161,6 +161,9 @@ class AmpTrainer:
             self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
         elif ckpt is not None and ckpt.exists():
             raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
+        if cfg.exploration_log_std is not None:  # after any load: it overrides the checkpoint's σ too
+            with torch.no_grad():
+                self.policy.log_std.fill_(float(cfg.exploration_log_std))
         if self.out_dir is not None:
             self.out_dir.mkdir(parents=True, exist_ok=True)
             (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
