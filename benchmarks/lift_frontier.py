@@ -95,12 +95,10 @@ def main(argv=None) -> int:
     if args.worlds < 1 or not args.seconds > 0:
         ap.error(f"--worlds {args.worlds} / --seconds {args.seconds}: both must be > 0")
     torch.set_num_threads(1)
-    policies = []
-    for name in args.policy:
-        try:
-            policies.append((name, pretrained.load(name)))
-        except (ValueError, OSError) as err:
-            ap.error(f"--policy {name!r}: {err}")
+    try:
+        policies = pretrained.load_all(args.policy)
+    except ValueError as err:
+        ap.error(f"--policy {err}")
     env_kwargs = policies[0][1].env_kwargs
     steps = int(round(args.seconds * 30))
     per = " per reach-in share" if args.start == "grip" else ""

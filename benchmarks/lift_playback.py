@@ -134,12 +134,10 @@ def main(argv=None) -> int:
         ap.error(f"--noise {args.noise}: a standard deviation, >= 0")
     if args.trace < 0:
         ap.error(f"--trace {args.trace}: a step interval, >= 0 (0: no course)")
-    policies = []
-    for name in args.policy:
-        try:
-            policies.append((name, pretrained.load(name)))
-        except (ValueError, OSError) as err:
-            ap.error(f"--policy {name!r}: {err}")
+    try:
+        policies = pretrained.load_all(args.policy)
+    except ValueError as err:
+        ap.error(f"--policy {err}")
 
     def row(label: str, r: dict) -> None:
         print(f"| {label} | {r['max_bottom']:.3f} | {100 * r['lifted']:.1f} | {100 * r['above_10cm']:.1f} | "

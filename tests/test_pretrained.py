@@ -155,3 +155,10 @@ def test_a_snapshot_card_counts_the_training_minutes_up_to_its_own_iteration(tmp
     assert training_minutes(tmp_path) == 5.0
     assert training_minutes(tmp_path, 4) == 2.0
     assert training_minutes(tmp_path / "missing") is None
+
+
+def test_load_all_returns_named_policies_and_names_the_one_that_fails():
+    pols = pretrained.load_all(["carry_put", "carry_hold"])
+    assert [n for n, _ in pols] == ["carry_put", "carry_hold"] and all(callable(p) for _, p in pols)
+    with pytest.raises(ValueError, match=r"^'no_such': no pretrained policy 'no_such'"):
+        pretrained.load_all(["carry_put", "no_such"])

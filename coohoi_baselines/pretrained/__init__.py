@@ -115,6 +115,17 @@ def load(name: Union[str, Path]) -> PretrainedPolicy:
     return PretrainedPolicy(blob).eval()
 
 
+def load_all(names) -> list[tuple[str, PretrainedPolicy]]:
+    """(name, policy) for each of ``names`` (``load``'s), or a ValueError naming the first that fails."""
+    out = []
+    for name in names:
+        try:
+            out.append((name, load(name)))
+        except (ValueError, OSError) as err:
+            raise ValueError(f"{str(name)!r}: {err}") from None
+    return out
+
+
 def as_init_checkpoint(blob: dict[str, Any]) -> dict[str, Any]:
     """A loaded policy file as the part of a trainer checkpoint that ``--init`` reads: the actor's
     state dict (normaliser unfolded, its sample count kept so training refines rather than resets
@@ -137,4 +148,4 @@ def as_init_checkpoint(blob: dict[str, Any]) -> dict[str, Any]:
 
 
 __all__ = ["FORMAT", "NORM_EPS", "PretrainedPolicy", "as_init_checkpoint", "available", "export", "is_policy_blob",
-           "load", "policy_path"]
+           "load", "load_all", "policy_path"]
