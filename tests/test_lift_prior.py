@@ -94,9 +94,35 @@ def test_envs_report_the_episode_step():
     assert (td["next", "humanoid", "info", "episode_step"] == 1).all()
 
 
+def test_reach_table_begins_standing_at_the_box_and_leads_a_reach_in_start_into_the_lift():
+    """lift_prior_from="reach": the table starts at the pick-up clip's first frame, so a grip start
+    drawn along the reach-in (grip_phase) is pulled on along the clip (crouch, squeeze, lift); the
+    lift table's nearest frame to that standing pose would be the lift's top."""
+    from coohoi_envs.starts.builders import lift_frames, reach_frames
+
+    reach, lift = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach"), LiftPrior.from_env_kwargs(GRIP_ENV)
+    core = CarryCore(CarryConfig(**dict(GRIP_ENV, grip_phase=(0.0, 0.0))), num_worlds=2, seed=0)
+    core.reset()
+    lib = core.motions
+    first, grip, top = reach_frames(lib)[0], *lift_frames(lib)
+    assert reach.table.shape[0] == top - first + 1 and lift.table.shape[0] == top - grip + 1
+    torch.testing.assert_close(reach.table[grip - first:], lift.table)  # the lift is its tail
+    np.testing.assert_allclose(reach.table[0].numpy(), action_map().actions(core.dof_pos()[:, 0])[0], atol=1e-5)
+    amp = torch.as_tensor(core.compute(rewards=False).amp_obs[:, 0], dtype=torch.float32)
+    start, t = torch.full((2,), float(GRIP_CODE)), torch.zeros(2)
+    torch.testing.assert_close(reach.targets(start, t, amp)[0], reach.table[[4, 4]])  # on from standing
+    assert int(torch.cdist(amp[:, AMP_JOINT_FEATURES], lift.features).argmin(-1)[0]) > lift.table.shape[0] // 2
+    grip_core = CarryCore(CarryConfig(**GRIP_ENV), num_worlds=2, seed=0)  # the grip frame: into the lift, as before
+    grip_core.reset()
+    amp_g = torch.as_tensor(grip_core.compute(rewards=False).amp_obs[:, 0], dtype=torch.float32)
+    torch.testing.assert_close(reach.targets(start, t, amp_g)[0], lift.targets(start, t, amp_g)[0])
+    with pytest.raises(ValueError, match="table start"):
+        LiftPrior.from_env_kwargs(GRIP_ENV, start="walk")
+
+
 def test_bad_values_are_refused():
     for field, bad in (("lift_prior_coeff", -1.0), ("lift_prior_speed", 0.0), ("lift_prior_steps", 0),
-                       ("lift_prior_phase", "tempo"), ("lift_prior_lookahead", -1)):
+                       ("lift_prior_phase", "tempo"), ("lift_prior_lookahead", -1), ("lift_prior_from", "walk")):
         with pytest.raises(ValueError, match=field):
             preset("tiny", **{field: bad})
 

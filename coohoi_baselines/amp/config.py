@@ -18,6 +18,7 @@ from ..common.networks import NetConfig
 from ..common.periodic_eval import DEFAULT_RANK, check_rank
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
+from .lift_prior import TABLE_STARTS as LIFT_PRIOR_TABLE_STARTS
 
 
 ADAM_IMPLS = ("fused", "foreach", "single")
@@ -69,6 +70,9 @@ class AmpConfig:
     lift_prior_lookahead: int = 4
     lift_prior_speed: float = 1.0
     lift_prior_steps: int = 60
+    # where the prior's clip table begins (lift_prior.TABLE_STARTS): "grip" the grip frame, "reach"
+    # the pick-up clip's first frame, for grip starts along the reach-in (env grip_phase)
+    lift_prior_from: str = "grip"
     # the same clip read backwards as a put-down prior (LiftPrior.put_down): weight of the loss
     # pulling the means, on steps whose handle is within put_prior_radius (m, xy) of its place at
     # the target, towards the lift frame nearest the current pose put_prior_lookback frames back
@@ -221,6 +225,8 @@ class AmpConfig:
             raise ValueError(f"lift_prior_phase must be one of {sorted(LIFT_PRIOR_PHASES)}, got {self.lift_prior_phase!r}")
         if not isinstance(self.lift_prior_lookahead, int) or self.lift_prior_lookahead < 0:
             raise ValueError(f"lift_prior_lookahead must be an int >= 0 (clip frames), got {self.lift_prior_lookahead!r}")
+        if self.lift_prior_from not in LIFT_PRIOR_TABLE_STARTS:
+            raise ValueError(f"lift_prior_from must be one of {LIFT_PRIOR_TABLE_STARTS}, got {self.lift_prior_from!r}")
         if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.put_prior_coeff, (int, float)) or not (self.put_prior_coeff >= 0 and math.isfinite(self.put_prior_coeff)):

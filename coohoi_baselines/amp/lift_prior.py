@@ -44,17 +44,22 @@ import torch
 from coohoi_envs.config import START_TYPES, CarryConfig
 from coohoi_envs.humanoid import action_map
 from coohoi_envs.motions import library_of
-from coohoi_envs.starts.builders import lift_frames
+from coohoi_envs.starts.builders import lift_frames, reach_frames
 from coohoi_envs.terms.observations import AMP_JOINT_FEATURES, observation_layout
 
 GRIP_CODE = START_TYPES.index("grip")
+# where the action table begins: "grip", the grip frame (the lift alone); "reach", the pick-up
+# clip's first frame, standing at the box (the reach-in, crouch and squeeze, then the lift), for
+# grip starts drawn along the reach-in (CarryConfig.grip_phase), where the lift table's nearest
+# frame to a standing pose is the lift's top
+TABLE_STARTS = ("grip", "reach")
 
 
 @dataclass
 class LiftPrior:
     """The clip's lift as an action table, and the rows of a batch it applies to."""
 
-    table: torch.Tensor  # (F, 28) actions of clip frames grip … top
+    table: torch.Tensor  # (F, 28) actions of clip frames grip (or the reach-in's first) … top
     speed: float  # clip frames per control step ("time" phase)
     steps: int  # episode steps from the start the prior covers
     features: Optional[torch.Tensor] = None  # (F, 52) the frames' AMP joint features ("state" phase)
@@ -72,13 +77,18 @@ class LiftPrior:
 
     @classmethod
     def from_env_kwargs(cls, env_kwargs: Mapping[str, Any], speed: float = 1.0, steps: int = 60,
-                        device: Any = "cpu", phase: str = "state", lookahead: int = 4) -> "LiftPrior":
-        """The prior of the motion set the env with ``env_kwargs`` starts its grip episodes from."""
+                        device: Any = "cpu", phase: str = "state", lookahead: int = 4,
+                        start: str = "grip") -> "LiftPrior":
+        """The prior of the motion set the env with ``env_kwargs`` starts its grip episodes from.
+        ``start`` (TABLE_STARTS): where the table begins, the grip frame or the reach-in's first."""
+        if start not in TABLE_STARTS:
+            raise ValueError(f"lift prior table start {start!r}: choose one of {TABLE_STARTS}")
         library = library_of(CarryConfig(**dict(env_kwargs)).motion_set)
         grip, top = lift_frames(library)
-        actions = action_map().actions(library.qpos[grip: top + 1, 7:])  # qpos: free root, then the 28 hinges
+        first = reach_frames(library)[0] if start == "reach" else grip
+        actions = action_map().actions(library.qpos[first: top + 1, 7:])  # qpos: free root, then the 28 hinges
         as_t = partial(torch.as_tensor, dtype=torch.float32, device=device)
-        return cls(as_t(actions), float(speed), int(steps), as_t(library.frame_amp[grip: top + 1, AMP_JOINT_FEATURES]),
+        return cls(as_t(actions), float(speed), int(steps), as_t(library.frame_amp[first: top + 1, AMP_JOINT_FEATURES]),
                    phase, int(lookahead))
 
     @classmethod
@@ -148,4 +158,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "PHASES", "ROWS", "LiftPrior", "lift_prior_loss", "near_target_rows"]
+__all__ = ["GRIP_CODE", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss", "near_target_rows"]

@@ -206,7 +206,8 @@ class AmpTrainer:
         self.lift_prior = None
         if getattr(cfg, "lift_prior_coeff", 0.0) > 0:
             self.lift_prior = LiftPrior.from_env_kwargs(cfg.env_kwargs, cfg.lift_prior_speed, cfg.lift_prior_steps,
-                                                        self.device, cfg.lift_prior_phase, cfg.lift_prior_lookahead)
+                                                        self.device, cfg.lift_prior_phase, cfg.lift_prior_lookahead,
+                                                        cfg.lift_prior_from)
             self._ppo_keys = sorted(set(self._ppo_keys) | {PRIOR_ACTION_KEY, PRIOR_MASK_KEY}, key=str)
         self.put_prior = None
         if getattr(cfg, "put_prior_coeff", 0.0) > 0:
