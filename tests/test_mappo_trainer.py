@@ -95,3 +95,11 @@ def test_resume_continues_exactly(tmp_path, amp_run):
     rc = list(csv.DictReader(open(tmp_path / "b" / "metrics.csv")))[2]
     for k in ("reward/total", "agent1/reward/total", "disc/loss", "ppo/loss_critic"):
         assert ra[k] == rc[k]
+
+
+def test_exploration_log_std_sets_the_shared_actors_sigma(tmp_path):
+    """MAPPO's actor is AMP's PolicyNet: exploration_log_std reaches it as it does AMP's."""
+    tr = MappoTrainer(preset("tiny", env_kwargs=dict(ENV), seed=4, exploration_log_std=-3.7), None, tensorboard=False)
+    assert torch.equal(tr.policy.log_std, torch.full_like(tr.policy.log_std, -3.7))
+    default = MappoTrainer(preset("tiny", env_kwargs=dict(ENV), seed=4), None, tensorboard=False)
+    assert torch.equal(default.policy.log_std, torch.full_like(default.policy.log_std, default.cfg.net.log_std_init))

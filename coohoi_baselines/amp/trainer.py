@@ -161,13 +161,18 @@ class AmpTrainer:
             self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
         elif ckpt is not None and ckpt.exists():
             raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
-        if cfg.exploration_log_std is not None:  # after any load: it overrides the checkpoint's σ too
-            with torch.no_grad():
-                self.policy.log_std.fill_(float(cfg.exploration_log_std))
+        self._set_exploration_sigma()
         if self.out_dir is not None:
             self.out_dir.mkdir(parents=True, exist_ok=True)
             (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))
             self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
+
+    def _set_exploration_sigma(self) -> None:
+        """``exploration_log_std``, if set, as the actor's fixed log σ: called after any load, so it
+        overrides the checkpoint's σ too (shared with MAPPO, whose actor is the same PolicyNet)."""
+        if self.cfg.exploration_log_std is not None:
+            with torch.no_grad():
+                self.policy.log_std.fill_(float(self.cfg.exploration_log_std))
 
     def _setup_runtime(self, cfg: AmpConfig) -> None:
         """Config, device, torch threads, seeds and this process's env (shared with MAPPO)."""

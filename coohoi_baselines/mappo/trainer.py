@@ -100,6 +100,7 @@ class MappoTrainer(AmpTrainer):
         self.logger: Optional[RunLogger] = None
         if resuming:
             self.load_state_dict(load_checkpoint(ckpt_path, map_location=self.device))
+        self._set_exploration_sigma()
         if self.out_dir is not None:
             self.out_dir.mkdir(parents=True, exist_ok=True)
             (self.out_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=str))

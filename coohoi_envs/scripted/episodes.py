@@ -16,6 +16,7 @@ import numpy as np
 
 from ..core import CarryCore
 from ..humanoid import action_map
+from ..step_result import StepResult
 
 Controller = Callable[[np.ndarray, CarryCore], np.ndarray]  # (obs (B, D) float32, core) -> actions (B, 28)
 
@@ -25,7 +26,7 @@ class EpisodeStep:
     """One step of ``episode_steps``: ``t`` (0-based), the core's step result, and (B,) masks."""
 
     t: int
-    result: object  # core.StepResult
+    result: StepResult
     live: np.ndarray  # the world's episode had not ended before this step
     done: np.ndarray  # it has ended, at this step or before
 
