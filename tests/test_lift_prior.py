@@ -120,9 +120,77 @@ def test_reach_table_begins_standing_at_the_box_and_leads_a_reach_in_start_into_
         LiftPrior.from_env_kwargs(GRIP_ENV, start="walk")
 
 
+def test_forward_phase_searches_from_the_grip_frame_on_once_the_hands_hold_the_grip():
+    """lift_prior_phase="forward": the "state" rule, except that a gripping row cannot be sent back
+    to the reach-in (session 29: crouched early-lift poses fell back into the crouch's frames)."""
+    state = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", lookahead=2)
+    fwd = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", lookahead=2, phase="forward")
+    g = fwd.grip_index
+    assert g > 0 and fwd.grip_index == state.grip_index
+    amp = torch.zeros(4, 105)
+    amp[:, AMP_JOINT_FEATURES] = fwd.features[[0, g - 15, g - 15, g + 5]]  # standing, crouch, crouch, lifting
+    start, t = torch.full((4,), float(GRIP_CODE)), torch.zeros(4)
+    gripping = torch.tensor([False, False, True, True])
+    assert state.frames(t, amp).tolist() == [2, g - 13, g - 13, g + 7]
+    d = torch.cdist(fwd.features[[g - 15]], fwd.features[g:])
+    # not gripping: as "state"; gripping: the nearest frame at or after the grip frame, + lookahead
+    assert fwd.frames(t, amp, gripping).tolist() == [2, g - 13, g + int(d.argmin()) + 2, g + 7]
+    a_fwd, mask = fwd.targets(start, t, amp, gripping=gripping)
+    torch.testing.assert_close(a_fwd, fwd.table[fwd.frames(t, amp, gripping)])
+    assert mask.all()
+    with pytest.raises(ValueError, match="gripping"):
+        fwd.targets(start, t, amp)
+    with pytest.raises(ValueError, match="grip_index"):
+        LiftPrior(fwd.table, 1.0, 60, fwd.features, grip_index=fwd.table.shape[0])
+
+
+def test_grip_or_reached_rows_add_walks_from_the_stand_point_until_the_lift():
+    from coohoi_envs.terms.stage_metrics import STAGES
+
+    prior = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", phase="forward", rows="grip_or_reached")
+    codes = [GRIP_CODE, START_TYPES.index("default"), START_TYPES.index("default"), START_TYPES.index("walking"),
+             START_TYPES.index("holding"), GRIP_CODE]
+    stages = torch.zeros(6, len(STAGES), dtype=torch.bool)
+    stages[[1, 3, 4], STAGES.index("reached")] = True
+    stages[3, STAGES.index("lifted")] = True
+    t = torch.tensor([5.0, 300.0, 300.0, 300.0, 300.0, 300.0])  # walks cover any step; grip starts t < 60
+    amp = torch.zeros(6, 105)
+    _, mask = prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(6, dtype=torch.bool),
+                            stages=stages)
+    assert mask.tolist() == [True, True, False, False, False, False]
+    with pytest.raises(ValueError, match="stage flags"):
+        prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(6, dtype=torch.bool))
+
+
+def test_envs_report_the_farther_hands_grip_distance():
+    import gymnasium as gym
+
+    import coohoi_envs  # noqa: F401
+    from coohoi_envs.faces.torchrl_env import CoopCarryTorchEnv
+
+    env = gym.make("CooHOI-Carry-v0", **GRIP_ENV)
+    _, info = env.reset(seed=0)
+    assert 0.0 <= info["grip_distance"] <= 0.1  # a grip start: the hands at their grip points
+    far = gym.make("CooHOI-Carry-v0", **dict(GRIP_ENV, start_mix={"default": 1.0}))
+    _, info_far = far.reset(seed=0)
+    assert info_far["grip_distance"] > 0.5  # a default start, metres from the box
+    tenv = CoopCarryTorchEnv(num_worlds=2, num_agents=1, object="box", seed=0, **{k: v for k, v in GRIP_ENV.items()})
+    td = tenv.rand_step(tenv.reset())
+    g = td["next", "humanoid", "info", "grip_distance"]
+    assert g.shape == (2, 1) and torch.isfinite(g).all() and (g >= 0).all()
+    env.close(), far.close(), tenv.close()
+
+
+def test_trainer_runs_the_forward_prior_over_grip_and_reached_rows():
+    m, share = _one_iteration_cfg(dict(lift_prior_coeff=1.0, lift_prior_from="reach", lift_prior_phase="forward",
+                                       lift_prior_rows="grip_or_reached"))
+    assert share == 1.0 and np.isfinite(m["ppo/loss_lift_prior"]) and m["ppo/loss_lift_prior"] > 0
+
+
 def test_bad_values_are_refused():
     for field, bad in (("lift_prior_coeff", -1.0), ("lift_prior_speed", 0.0), ("lift_prior_steps", 0),
-                       ("lift_prior_phase", "tempo"), ("lift_prior_lookahead", -1), ("lift_prior_from", "walk")):
+                       ("lift_prior_phase", "tempo"), ("lift_prior_lookahead", -1), ("lift_prior_from", "walk"),
+                       ("lift_prior_rows", "near_target"), ("lift_prior_rows", "all")):
         with pytest.raises(ValueError, match=field):
             preset("tiny", **{field: bad})
 
@@ -130,9 +198,13 @@ def test_bad_values_are_refused():
 def _one_iteration(coeff, env=GRIP_ENV, field="lift_prior_coeff", mask_key=PRIOR_MASK_KEY):
     """One tiny-preset iteration with the prior ``field`` at ``coeff``: its metrics, and the share
     of the first rollout's rows the prior covers (None when off)."""
-    tr = AmpTrainer(preset("tiny", env_kwargs=dict(env), seed=3, **{field: coeff}), None)
+    return _one_iteration_cfg({field: coeff}, env, mask_key, on=coeff > 0)
+
+
+def _one_iteration_cfg(sets, env=GRIP_ENV, mask_key=PRIOR_MASK_KEY, on=True):
+    tr = AmpTrainer(preset("tiny", env_kwargs=dict(env), seed=3, **sets), None)
     try:
-        td = tr._rollout()[0] if coeff > 0 else None
+        td = tr._rollout()[0] if on else None
         mask_share = float(td.get(mask_key).float().mean()) if td is not None else None
         return tr.iteration(), mask_share
     finally:

@@ -18,6 +18,7 @@ from ..common.networks import NetConfig
 from ..common.periodic_eval import DEFAULT_RANK, check_rank
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
+from .lift_prior import ROWS as LIFT_PRIOR_ROWS
 from .lift_prior import TABLE_STARTS as LIFT_PRIOR_TABLE_STARTS
 
 
@@ -64,7 +65,8 @@ class AmpConfig:
     # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
     # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
-    # "state" the one nearest the current joint pose + lift_prior_lookahead, "time" ⌊t · speed⌋
+    # "state" the one nearest the current joint pose + lift_prior_lookahead, "forward" the same but
+    # from the grip frame on once the hands hold the grip, "time" ⌊t · speed⌋
     lift_prior_coeff: float = 0.0
     lift_prior_phase: str = "state"
     lift_prior_lookahead: int = 4
@@ -73,6 +75,9 @@ class AmpConfig:
     # where the prior's clip table begins (lift_prior.TABLE_STARTS): "grip" the grip frame, "reach"
     # the pick-up clip's first frame, for grip starts along the reach-in (env grip_phase)
     lift_prior_from: str = "grip"
+    # which rows the prior covers (lift_prior.ROWS): "grip_start" grip-start steps t < lift_prior_steps;
+    # "grip_or_reached" also default and walking starts from reaching the stand point until the lift
+    lift_prior_rows: str = "grip_start"
     # the same clip read backwards as a put-down prior (LiftPrior.put_down): weight of the loss
     # pulling the means, on steps whose handle is within put_prior_radius (m, xy) of its place at
     # the target, towards the lift frame nearest the current pose put_prior_lookback frames back
@@ -227,6 +232,8 @@ class AmpConfig:
             raise ValueError(f"lift_prior_lookahead must be an int >= 0 (clip frames), got {self.lift_prior_lookahead!r}")
         if self.lift_prior_from not in LIFT_PRIOR_TABLE_STARTS:
             raise ValueError(f"lift_prior_from must be one of {LIFT_PRIOR_TABLE_STARTS}, got {self.lift_prior_from!r}")
+        if self.lift_prior_rows not in LIFT_PRIOR_ROWS or self.lift_prior_rows == "near_target":
+            raise ValueError(f"lift_prior_rows must be one of ['grip_or_reached', 'grip_start'], got {self.lift_prior_rows!r}")
         if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.put_prior_coeff, (int, float)) or not (self.put_prior_coeff >= 0 and math.isfinite(self.put_prior_coeff)):

@@ -9,7 +9,8 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
     L_prior = mean over prior rows of Σ_dims (μ − a_clip(k))²
 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
-below ``steps``, and a_clip(k) = ``action_map().actions`` of the clip's joint angles at frame
+below ``steps`` (``rows="grip_or_reached"``: also default and walking starts from reaching their
+stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of the clip's joint angles at frame
 grip + k of the lift (``starts.builders.lift_frames``: the grip frame to the top, then held).
 Which frame k, by ``phase`` (``PHASES``):
 
@@ -17,6 +18,11 @@ Which frame k, by ``phase`` (``PHASES``):
   frame's joint features), ``lookahead`` frames on. A function of the state, so a Markov policy
   can represent it: this rule played as PD targets (lookahead 4) lifts the box ≥ 5 cm from 95 %
   of 64 grip starts without a fall (docs/benchmarks.md, sessions 15–17).
+- ``"forward"``: the "state" rule, but a row whose hands hold the grip (``gripping``: the farther
+  hand within the grip radius now, or the episode gripped so far) searches only the frames from
+  the grip frame on. With a table from the reach-in (``start="reach"``) the "state" rule sends a
+  crouched pose early in the lift back to the crouch's own frames (session 29: grip starts lifted
+  18 % with it, 99 % with the lift's own table); this rule keeps both halves.
 - ``"time"``: frame ⌊t · speed⌋. Not a function of the state: at t = 0 the target is the start
   pose itself, so a deterministic policy that fits it stays there (measured: lifted 0 %).
 
@@ -46,8 +52,10 @@ from coohoi_envs.humanoid import action_map
 from coohoi_envs.motions import library_of
 from coohoi_envs.starts.builders import lift_frames, reach_frames
 from coohoi_envs.terms.observations import AMP_JOINT_FEATURES, observation_layout
+from coohoi_envs.terms.stage_metrics import STAGES
 
 GRIP_CODE = START_TYPES.index("grip")
+WALK_CODES = (START_TYPES.index("default"), START_TYPES.index("walking"))  # starts that walk to the box
 # where the action table begins: "grip", the grip frame (the lift alone); "reach", the pick-up
 # clip's first frame, standing at the box (the reach-in, crouch and squeeze, then the lift), for
 # grip starts drawn along the reach-in (CarryConfig.grip_phase), where the lift table's nearest
@@ -66,21 +74,25 @@ class LiftPrior:
     phase: str = "state"
     lookahead: int = 4  # frames past the nearest ("state" phase); negative: back towards the grip frame
     rows: str = "grip_start"  # which rows it applies to (ROWS)
+    grip_index: int = 0  # the table's grip frame ("forward" phase: gripping rows search from it on)
 
     def __post_init__(self) -> None:
         if self.phase not in PHASES:
             raise ValueError(f"lift prior phase {self.phase!r}: choose one of {sorted(PHASES)}")
         if self.rows not in ROWS:
             raise ValueError(f"lift prior rows {self.rows!r}: choose one of {sorted(ROWS)}")
-        if self.phase == "state" and self.features is None:
-            raise ValueError("the 'state' lift prior phase needs the clip frames' AMP joint features")
+        if self.phase in ("state", "forward") and self.features is None:
+            raise ValueError(f"the {self.phase!r} lift prior phase needs the clip frames' AMP joint features")
+        if not 0 <= self.grip_index < self.table.shape[0]:
+            raise ValueError(f"lift prior grip_index={self.grip_index} outside the table's {self.table.shape[0]} frames")
 
     @classmethod
     def from_env_kwargs(cls, env_kwargs: Mapping[str, Any], speed: float = 1.0, steps: int = 60,
                         device: Any = "cpu", phase: str = "state", lookahead: int = 4,
-                        start: str = "grip") -> "LiftPrior":
+                        start: str = "grip", rows: str = "grip_start") -> "LiftPrior":
         """The prior of the motion set the env with ``env_kwargs`` starts its grip episodes from.
-        ``start`` (TABLE_STARTS): where the table begins, the grip frame or the reach-in's first."""
+        ``start`` (TABLE_STARTS): where the table begins, the grip frame or the reach-in's first;
+        ``rows`` (ROWS): which rows the prior covers."""
         if start not in TABLE_STARTS:
             raise ValueError(f"lift prior table start {start!r}: choose one of {TABLE_STARTS}")
         library = library_of(CarryConfig(**dict(env_kwargs)).motion_set)
@@ -89,57 +101,92 @@ class LiftPrior:
         actions = action_map().actions(library.qpos[first: top + 1, 7:])  # qpos: free root, then the 28 hinges
         as_t = partial(torch.as_tensor, dtype=torch.float32, device=device)
         return cls(as_t(actions), float(speed), int(steps), as_t(library.frame_amp[first: top + 1, AMP_JOINT_FEATURES]),
-                   phase, int(lookahead))
+                   phase, int(lookahead), rows, grip - first)
 
     @classmethod
     def put_down(cls, env_kwargs: Mapping[str, Any], lookback: int = 2, device: Any = "cpu") -> "LiftPrior":
         """The put-down prior: the lift read backwards ("state" phase, ``lookback`` frames towards the
         grip frame) on the rows near the target (``near_target_rows``), at any episode step."""
         lift = cls.from_env_kwargs(env_kwargs, device=device, phase="state", lookahead=-int(lookback))
-        return cls(lift.table, lift.speed, 2**62, lift.features, "state", -int(lookback), "near_target")
+        return cls(lift.table, lift.speed, 2**62, lift.features, "state", -int(lookback), "near_target", lift.grip_index)
 
     def targets(self, start_type: torch.Tensor, episode_step: torch.Tensor,
                 amp_frame: Optional[torch.Tensor] = None,
-                near: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
+                near: Optional[torch.Tensor] = None, gripping: Optional[torch.Tensor] = None,
+                stages: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(actions (..., 28), mask (...) bool) for rows with these start codes, episode steps,
-        current AMP frames (..., 105; the "state" phase reads them) and near flags (the object
-        near its target; the "near_target" rows read them)."""
+        current AMP frames (..., 105; the "state" and "forward" phases read them), near flags (the
+        object near its target; the "near_target" rows read them), gripping flags (the hands at
+        their grip points; the "forward" phase reads them) and stage flags (..., 6; the episode's SPEC
+        §6 stages so far in ``STAGES`` order; the "grip_or_reached" rows read them)."""
         t = episode_step.round().long().clamp_min(0)
-        frame = PHASES[self.phase](self, t, amp_frame).clamp(0, self.table.shape[0] - 1)
-        mask = ROWS[self.rows](start_type, t, near) & (t < self.steps)
-        return self.table[frame], mask
+        mask = ROWS[self.rows](self, start_type, t, near, stages)
+        return self.table[self.frames(t, amp_frame, gripping)], mask
+
+    def frames(self, t: torch.Tensor, amp_frame: Optional[torch.Tensor] = None,
+               gripping: Optional[torch.Tensor] = None) -> torch.Tensor:
+        """(...,) long: the table frame each row targets (``phase``), within the table."""
+        return PHASES[self.phase](self, t, amp_frame, gripping).clamp(0, self.table.shape[0] - 1)
 
 
-def _time_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Optional[torch.Tensor]) -> torch.Tensor:
+Flags = Optional[torch.Tensor]
+
+
+def _time_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
     return torch.floor(t.float() * prior.speed).long()
 
 
-def _state_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Optional[torch.Tensor]) -> torch.Tensor:
+def _frame_distances(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags) -> torch.Tensor:
+    """(rows, F) joint-feature distances of each row's pose to the table's frames."""
     if amp_frame is None:
-        raise ValueError("the 'state' lift prior phase needs the rows' AMP frames")
+        raise ValueError(f"the {prior.phase!r} lift prior phase needs the rows' AMP frames")
     joints = amp_frame[..., AMP_JOINT_FEATURES]
-    nearest = torch.cdist(joints.reshape(-1, joints.shape[-1]), prior.features).argmin(-1)
-    return nearest.reshape(t.shape) + prior.lookahead
+    return torch.cdist(joints.reshape(-1, joints.shape[-1]), prior.features)
 
 
-# how a row picks its clip frame: name → (prior, episode steps, AMP frames) → frame indices
-PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Optional[torch.Tensor]], torch.Tensor]] = {
-    "time": _time_phase, "state": _state_phase}
+def _state_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
+    return _frame_distances(prior, t, amp_frame).argmin(-1).reshape(t.shape) + prior.lookahead
 
 
-def _grip_start_rows(start_type: torch.Tensor, t: torch.Tensor, near: Optional[torch.Tensor]) -> torch.Tensor:
-    return start_type.round().long() == GRIP_CODE
+def _forward_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
+    if gripping is None:
+        raise ValueError("the 'forward' lift prior phase needs the rows' gripping flags")
+    d = _frame_distances(prior, t, amp_frame)
+    before_grip = torch.arange(d.shape[-1], device=d.device) < prior.grip_index
+    d = d.masked_fill(gripping.reshape(-1, 1).bool() & before_grip, float("inf"))
+    return d.argmin(-1).reshape(t.shape) + prior.lookahead
 
 
-def _near_target_rows(start_type: torch.Tensor, t: torch.Tensor, near: Optional[torch.Tensor]) -> torch.Tensor:
+# how a row picks its clip frame: name → (prior, episode steps, AMP frames, gripping flags) → frame indices
+PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Flags, Flags], torch.Tensor]] = {
+    "time": _time_phase, "state": _state_phase, "forward": _forward_phase}
+
+
+def _grip_start_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags, stages: Flags) -> torch.Tensor:
+    return (start_type.round().long() == GRIP_CODE) & (t < prior.steps)
+
+
+def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags, stages: Flags) -> torch.Tensor:
     if near is None:
         raise ValueError("the 'near_target' prior rows need the rows' near flags")
-    return near.bool()
+    return near.bool() & (t < prior.steps)
 
 
-# which rows a prior covers: name → (start codes, episode steps, near flags) → mask
-ROWS: dict[str, Callable[[torch.Tensor, torch.Tensor, Optional[torch.Tensor]], torch.Tensor]] = {
-    "grip_start": _grip_start_rows, "near_target": _near_target_rows}
+def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
+                          stages: Flags) -> torch.Tensor:
+    # also a walk's end: default and walking starts from reaching the stand point (where the
+    # pick-up clip's first frame stands, the reach-in table's start) until the lift holds
+    if stages is None:
+        raise ValueError("the 'grip_or_reached' prior rows need the rows' stage flags")
+    code = start_type.round().long()
+    walks = (code == WALK_CODES[0]) | (code == WALK_CODES[1])
+    at_box = stages[..., STAGES.index("reached")].bool() & ~stages[..., STAGES.index("lifted")].bool()
+    return _grip_start_rows(prior, start_type, t, near, stages) | (walks & at_box)
+
+
+# which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
+ROWS: dict[str, Callable[[LiftPrior, torch.Tensor, torch.Tensor, Flags, Flags], torch.Tensor]] = {
+    "grip_start": _grip_start_rows, "near_target": _near_target_rows, "grip_or_reached": _grip_or_reached_rows}
 
 
 def near_target_rows(obs: torch.Tensor, radius: float, observe_mass: bool = False) -> torch.Tensor:

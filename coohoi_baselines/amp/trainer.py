@@ -27,7 +27,7 @@ from coohoi_envs.config import START_TYPES
 from coohoi_envs.faces.coop_common import TERM_KEYS
 from coohoi_envs.cpus import usable_cpu_count
 from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
-from coohoi_envs.terms.stage_metrics import STAGES
+from coohoi_envs.terms.stage_metrics import STAGES, StageLimits
 from coohoi_envs.humanoid import NUM_DOF
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.terms.observations import AMP_FEATURE_DIM
@@ -212,7 +212,7 @@ class AmpTrainer:
         if getattr(cfg, "lift_prior_coeff", 0.0) > 0:
             self.lift_prior = LiftPrior.from_env_kwargs(cfg.env_kwargs, cfg.lift_prior_speed, cfg.lift_prior_steps,
                                                         self.device, cfg.lift_prior_phase, cfg.lift_prior_lookahead,
-                                                        cfg.lift_prior_from)
+                                                        cfg.lift_prior_from, cfg.lift_prior_rows)
             self._ppo_keys = sorted(set(self._ppo_keys) | {PRIOR_ACTION_KEY, PRIOR_MASK_KEY}, key=str)
         self.put_prior = None
         if getattr(cfg, "put_prior_coeff", 0.0) > 0:
@@ -302,9 +302,11 @@ class AmpTrainer:
             self._ahead = self._ahead_pool.submit(self._collect)
         self._check_batch(td)
         if self.lift_prior is not None:  # the clip's action at each grip-start step (amp/lift_prior.py)
-            action, mask = self.lift_prior.targets(td.get((GROUP, "info", "start_type")),
-                                                   td.get((GROUP, "info", "episode_step")),
-                                                   td.get((GROUP, "info", "amp_obs")))
+            info = td.get((GROUP, "info"))
+            stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1)
+            gripping = (info.get("grip_distance") <= StageLimits.grip_radius) | stages[..., STAGES.index("gripped")].bool()
+            action, mask = self.lift_prior.targets(info.get("start_type"), info.get("episode_step"),
+                                                   info.get("amp_obs"), gripping=gripping, stages=stages)
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
         if self.put_prior is not None:  # the lift read backwards where the handle is over its target place

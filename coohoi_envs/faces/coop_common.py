@@ -18,7 +18,7 @@ TERM_KEYS = TERM_NAMES
 # Every per-agent info key, present at every step (fixed keys and numeric values: TorchRL's
 # PettingZooWrapper builds its info spec from the reset info and converts each value to a tensor).
 INFO_KEYS = TERM_KEYS + ("reward_task", "success", "distance_to_target", "amp_obs", "termination_reason", "handle") \
-    + STAGE_KEYS + ("start_type", "episode_step")
+    + STAGE_KEYS + ("start_type", "episode_step", "grip_distance")
 
 
 def agent_names(num_agents: int) -> list[str]:
@@ -95,7 +95,8 @@ class TerminationReason(int):
 def agent_info(res: StepResult, world: int, agent: int, handle: int, core: CarryCore) -> dict[str, Any]:
     """The info dict of one agent in one world; the same keys at every step (``INFO_KEYS``):
     the world's running stage flags (SPEC §6, the team's episode), start type and episode step
-    (control steps since the world's reset) included."""
+    (control steps since the world's reset) and ``grip_distance`` (m, the farther hand from its
+    grip point) included."""
     info: dict[str, Any] = {k: float(res.terms[k][world, agent]) for k in TERM_KEYS}
     info["reward_task"] = float(res.reward[world, agent])
     info["success"] = bool(res.success[world])
@@ -106,4 +107,5 @@ def agent_info(res: StepResult, world: int, agent: int, handle: int, core: Carry
     info.update({k: bool(v) for k, v in zip(STAGE_KEYS, core.stage_flags[world])})
     info["start_type"] = int(core.start_type[world])
     info["episode_step"] = int(core.steps[world])
+    info["grip_distance"] = float(res.grip_distance[world, agent])
     return info

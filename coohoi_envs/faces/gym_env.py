@@ -34,12 +34,14 @@ def _spaces(core: CarryCore) -> tuple[gym.spaces.Box, gym.spaces.Box]:
 def world_info(res: StepResult, world: int, agent: int = 0, core: Optional[CarryCore] = None) -> dict[str, Any]:
     """The info dict of one agent in one world (SPEC §9); with ``core``, also the running stage
     flags of its episode (``stage_fell`` ... ``stage_success``, SPEC §6), its ``start_type``
-    (a code into ``config.START_TYPES``) and ``episode_step`` (control steps since its reset)."""
+    (a code into ``config.START_TYPES``) and ``episode_step`` (control steps since its reset).
+    ``grip_distance``: the farther hand's distance from its grip point, m (SPEC §6's gripped reads it)."""
     info: dict[str, Any] = {k: float(res.terms[k][world, agent]) for k in TERM_KEYS}
     info["reward_task"] = float(res.reward[world, agent])
     info["success"] = bool(res.success[world])
     info["distance_to_target"] = float(res.distance[world])
     info["amp_obs"] = res.amp_obs[world, agent]
+    info["grip_distance"] = float(res.grip_distance[world, agent])
     if core is not None:
         info.update({k: bool(v) for k, v in zip(STAGE_KEYS, core.stage_flags[world])})
         info["start_type"] = int(core.start_type[world])
@@ -143,6 +145,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
             infos["amp_obs"][ids] = fresh.amp_obs[:, 0]
             infos["success"][ids] = fresh.success
             infos["distance_to_target"][ids] = fresh.distance
+            infos["grip_distance"][ids] = fresh.grip_distance[:, 0]
         return obs, res.reward[:, 0].copy(), res.terminated.copy(), res.truncated.copy(), infos
 
     def _infos(self, res: StepResult) -> dict[str, Any]:
@@ -151,6 +154,7 @@ class CarryVectorEnv(CoreFace, VectorEnv, EzPickle):
         info["success"] = res.success.copy()
         info["distance_to_target"] = res.distance.copy()
         info["amp_obs"] = res.amp_obs[:, 0].copy()
+        info["grip_distance"] = res.grip_distance[:, 0].copy()
         info["termination_reason"] = _REASON_NAMES[res.reason]
         info["_termination_reason"] = res.reason > 0
         for k, v in zip(STAGE_KEYS, self.core.stage_flags.T):

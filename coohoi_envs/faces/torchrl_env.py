@@ -128,6 +128,7 @@ class CoopCarryTorchEnv(CoreFace, EnvBase):
             self._info[k][sel] = np.repeat(flags[:, i : i + 1], N, axis=1)
         self._info["start_type"][sel] = np.repeat(self.core.start_type[sel][:, None], N, axis=1)
         self._info["episode_step"][sel] = np.repeat(self.core.steps[sel][:, None], N, axis=1)
+        self._info["grip_distance"][sel] = res.grip_distance
         self._amp[sel] = res.amp_obs
 
     def _observation_td(self) -> TensorDict:
