@@ -152,12 +152,60 @@ def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(
     tr.close()
 
 
+def test_several_start_types_score_each_and_rank_by_the_signed_sum(tmp_path):
+    """eval_start="default+grip": each start type plays its episodes; the rank names start:stage,
+    and eval_score="sum" ranks by the signed sum (a best.pt picked on one start type gave back others)."""
+    tr = AmpTrainer(tiny(eval_every=1, total_frames=10_000, eval_start="default+grip",
+                         eval_rank="default:reached,grip:lifted,-default:fell", eval_score="sum"),
+                    tmp_path / "run", tensorboard=False)
+    m = tr.periodic_eval()
+    assert set(m) == {f"eval/{s}:{k}" for s in ("default", "grip") for k in STAGES} | {"eval/best_success"}
+    ev = tr._evaluator
+    assert ev.starts == ("default", "grip") and ev.env is ev.envs["default"]
+    assert ev.envs["grip"].config.start_mix == {"grip": 1.0} and ev.envs["grip"].batch_size[0] == 4
+    best = json.loads((tmp_path / "run" / "best.json").read_text())
+    assert best["grip:lifted"] == m["eval/grip:lifted"] and best["settings"]["eval_score"] == "sum"
+    tr.close()
+    # the signed sum: 30 + 10 - 5 = 35 beats 40 + 0 - 10 = 30, which "order" would keep
+    rank = ("default:reached", "grip:lifted", "-default:fell")
+    a = {"default:reached": 40.0, "grip:lifted": 0.0, "default:fell": 10.0}
+    b = {"default:reached": 30.0, "grip:lifted": 10.0, "default:fell": 5.0}
+    assert eval_score(b, rank, "sum") == (35.0,) and is_better(b, a, rank, "sum") and not is_better(b, a, rank)
+    with pytest.raises(ValueError, match="eval_score"):
+        eval_score(a, rank, "mean")
+
+
+def test_a_checkpoint_from_before_eval_score_keeps_its_best_on_resume(tmp_path):
+    out = tmp_path / "run"
+    tr = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, tensorboard=False)
+    tr.train(max_iterations=2, progress=False)
+    tr.close()
+    ck = torch.load(out / "checkpoint.pt", weights_only=True)
+    del ck["best_eval"]["settings"]["eval_score"], ck["config"]["eval_score"]  # as saved before the field
+    torch.save(ck, out / "checkpoint.pt")
+    again = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, resume=True, tensorboard=False)
+    assert again.best_eval is not None and again.best_eval["iteration"] == ck["best_eval"]["iteration"]
+    again.close()
+
+
 @pytest.mark.parametrize("field,value", [("eval_start", "sofa"), ("eval_every", -1), ("eval_episodes", 0),
                                          ("eval_max_episode_steps", 1.5), ("eval_rank", "lifte"),
-                                         ("eval_rank", ""), ("eval_rank", ("success", "--fell"))])
+                                         ("eval_rank", ""), ("eval_rank", ("success", "--fell")),
+                                         ("eval_start", "default+default"), ("eval_start", "default+sofa"),
+                                         ("eval_score", "mean")])
 def test_bad_eval_fields_are_named(field, value):
     with pytest.raises(ValueError, match=field):
         tiny(**{field: value})
+
+
+def test_several_starts_need_qualified_rank_entries():
+    with pytest.raises(ValueError, match="start:stage"):
+        tiny(eval_start="default+grip", eval_rank="reached,-fell")
+    with pytest.raises(ValueError, match="eval_rank"):
+        tiny(eval_start="default+grip", eval_rank="holding:success")
+    with pytest.raises(ValueError, match="eval_rank"):
+        tiny(eval_rank="default:reached")  # one start: plain stages
+    assert tiny(eval_start="default+grip", eval_rank="grip:lifted,-default:fell").eval_rank == ("grip:lifted", "-default:fell")
 
 
 def test_cli_run_keeps_best_and_says_where(tmp_path, capsys):

@@ -15,7 +15,8 @@ from coohoi_envs.config import START_TYPES
 
 from ..common.device import check_device_name
 from ..common.networks import NetConfig
-from ..common.periodic_eval import DEFAULT_RANK, check_rank
+from ..common.periodic_eval import DEFAULT_RANK, check_rank, eval_starts
+from ..common.periodic_eval import SCORES as EVAL_SCORES
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
 from .lift_prior import ROWS as LIFT_PRIOR_ROWS
@@ -123,6 +124,9 @@ class AmpConfig:
     # starts no policy succeeds yet, so "success" alone ties at 0 and the pick would be by falls;
     # there e.g. ("lifted", "reached", "-fell") picks the policy that got furthest
     eval_rank: tuple = DEFAULT_RANK
+    # several start types (eval_start="default+grip+holding", each eval_episodes episodes): rank
+    # entries name start:stage, and "sum" ranks by their signed sum ("order": compared in order)
+    eval_score: str = "order"
     # networks and numerics
     net: NetConfig = field(default_factory=NetConfig)
     # start-mix curriculum over holding / stand-point / default starts (amp/curriculum.py)
@@ -206,9 +210,10 @@ class AmpConfig:
             v, lo = getattr(self, name), 0 if name in ("eval_every", "eval_seed") else 1
             if not isinstance(v, int) or isinstance(v, bool) or v < lo:
                 raise ValueError(f"{name} must be an int >= {lo}, got {v!r}")
-        if self.eval_start not in START_TYPES:
-            raise ValueError(f"eval_start={self.eval_start!r}; choose one of {START_TYPES}")
-        self.eval_rank = check_rank(self.eval_rank)
+        starts = eval_starts(self.eval_start)
+        self.eval_rank = check_rank(self.eval_rank, starts)
+        if self.eval_score not in EVAL_SCORES:
+            raise ValueError(f"eval_score={self.eval_score!r}; choose one of {sorted(EVAL_SCORES)}")
         self.init = str(self.init) if self.init else "none"
         for name in ("torch_threads", "env_threads"):
             v = getattr(self, name)

@@ -41,7 +41,7 @@ from ..common.envs import make_env
 from ..common.logger import ProgressBar, RunLogger
 from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
-from ..common.periodic_eval import BEST_NAME, DEFAULT_RANK, EVAL_SETTINGS, PeriodicEvaluator, is_better
+from ..common.periodic_eval import BEST_NAME, EVAL_SETTINGS, SETTING_DEFAULTS, PeriodicEvaluator, eval_starts, is_better
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
@@ -608,13 +608,15 @@ class AmpTrainer:
             self._evaluator = PeriodicEvaluator(cfg.env_id, cfg.env_kwargs, cfg.eval_start, cfg.eval_episodes,
                                                 cfg.eval_max_episode_steps, cfg.eval_seed, self.device)
         scores = self._evaluator(self.actor)
-        if is_better(scores, self.best_eval, cfg.eval_rank):
+        if is_better(scores, self.best_eval, cfg.eval_rank, cfg.eval_score):
             self.best_eval = {**scores, "iteration": self.iteration_count, "frames": self.frames,
                               "settings": self._eval_settings()}
             if self.out_dir is not None:
                 self.save(self.out_dir / BEST_NAME)
                 (self.out_dir / "best.json").write_text(json.dumps(self.best_eval, indent=1))
-        return {**{f"eval/{k}": v for k, v in scores.items()}, "eval/best_success": self.best_eval["success"]}
+        starts = eval_starts(cfg.eval_start)
+        first = "" if len(starts) == 1 else f"{starts[0]}:"
+        return {**{f"eval/{k}": v for k, v in scores.items()}, "eval/best_success": self.best_eval[first + "success"]}
 
     @staticmethod
     def _settings(get: Callable[[str], Any]) -> dict[str, Any]:
@@ -626,7 +628,7 @@ class AmpTrainer:
 
     def _stored_settings(self, ckpt: dict[str, Any]) -> dict[str, Any]:
         # checkpoints before eval_rank kept no settings beside their best score: the saved config's
-        return self._settings({"eval_rank": list(DEFAULT_RANK), **ckpt.get("config", {})}.get)
+        return self._settings({**SETTING_DEFAULTS, **ckpt.get("config", {})}.get)
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
@@ -672,8 +674,8 @@ class AmpTrainer:
         best = dict(ckpt["best_eval"]) if ckpt.get("best_eval") else None
         # a best score measured under other settings (a resume with --set eval_start=...) is not
         # comparable: the run scores afresh from its resumed state
-        self.best_eval = best if best is not None and best.get("settings", self._stored_settings(ckpt)) \
-            == self._eval_settings() else None
+        stored = {**SETTING_DEFAULTS, **best.get("settings", self._stored_settings(ckpt))} if best is not None else None
+        self.best_eval = best if stored == self._eval_settings() else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
             self._apply_curriculum()
