@@ -64,6 +64,28 @@ def test_discriminator_loss_matches_hand_computation():
     assert out.acc_motion.item() == 0.0 and out.acc_policy.item() == 0.0
 
 
+def test_discriminator_loss_gradients_are_those_of_separate_forwards():
+    """The loss runs one forward over motion and policy rows; its parameter gradients are those of
+    the objective written out with a forward each and the penalty's own."""
+    torch.manual_seed(0)
+    cfg = NetConfig(disc_hidden=(16, 8))
+    disc = Discriminator(6, cfg)
+    disc.amp_norm.update(torch.randn(50, 6) * 2 + 1)
+    motion, policy = torch.randn(7, 6), torch.randn(5, 6)
+    out = discriminator_loss(disc, motion, policy, w_gp=5.0, w_logit=0.01, w_decay=1e-4)
+    got = torch.autograd.grad(out.loss, list(disc.parameters()))
+    lm, lp = disc(motion), disc(policy)
+    want_loss = (0.5 * (F.binary_cross_entropy_with_logits(lm, torch.ones_like(lm))
+                        + F.binary_cross_entropy_with_logits(lp, torch.zeros_like(lp)))
+                 + 5.0 * gradient_penalty(disc, disc.amp_norm(motion))
+                 + 0.01 * disc.logit_weights().square().sum() + 1e-4 * sum(w.square().sum() for w in disc.all_weights()))
+    want = torch.autograd.grad(want_loss, list(disc.parameters()))
+    assert out.loss.item() == pytest.approx(want_loss.item(), rel=1e-6)
+    for g, w in zip(got, want):
+        torch.testing.assert_close(g, w, rtol=1e-5, atol=1e-6)
+    assert discriminator_loss(disc, motion, policy, w_gp=0.0).grad_penalty.item() == 0.0
+
+
 def test_running_norm_matches_batch_statistics():
     torch.manual_seed(0)
     x = torch.randn(1000, 3) * torch.tensor([1.0, 5.0, 0.1]) + 2.0
