@@ -132,6 +132,32 @@ def test_resume_with_other_evaluation_settings_scores_afresh(tmp_path):
     fourth.close()
 
 
+def test_resume_on_another_evaluation_env_scores_afresh(tmp_path):
+    """A score measured where the stand point was elsewhere does not rank the resumed run's; a
+    training-only change (lift_phase) or the start mix (the evaluator sets its own) keeps it."""
+    out = _two_iterations_best_50(tmp_path)
+    moved = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000,
+                            env_kwargs={**ENV, "stand_offset": 0.35}), out, resume=True, tensorboard=False)
+    assert moved.best_eval is None
+    moved.close()
+    aids = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000,
+                           env_kwargs={**ENV, "lift_phase": (0.0, 0.45), "start_mix": {"holding": 1.0}}),
+                      out, resume=True, tensorboard=False)
+    assert aids.best_eval is not None and aids.best_eval["success"] == 50.0
+    aids.close()
+    # a checkpoint saved before the env was kept beside its score: compared with its own config's env
+    ck = torch.load(out / "checkpoint.pt", weights_only=True)
+    del ck["best_eval"]["settings"]["eval_env"]
+    torch.save(ck, out / "checkpoint.pt")
+    kept = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000), out, resume=True, tensorboard=False)
+    assert kept.best_eval is not None
+    kept.close()
+    moved = AmpTrainer(tiny(eval_every=2, checkpoint_every=2, total_frames=10_000,
+                            env_kwargs={**ENV, "stand_offset": 0.35}), out, resume=True, tensorboard=False)
+    assert moved.best_eval is None
+    moved.close()
+
+
 def test_real_evaluator_scores_on_the_evaluation_env_without_touching_torch_rng(tmp_path):
     tr = AmpTrainer(tiny(eval_every=1, total_frames=10_000,
                          env_kwargs={**ENV, "drop_termination": True}), tmp_path / "run", tensorboard=False)

@@ -23,7 +23,7 @@ from tensordict import TensorDictBase
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 from torchrl.objectives.value import GAE
 
-from coohoi_envs.config import START_TYPES
+from coohoi_envs.config import START_TYPES, evaluation_kwargs
 from coohoi_envs.faces.coop_common import TERM_KEYS
 from coohoi_envs.cpus import usable_cpu_count
 from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
@@ -56,6 +56,13 @@ PRIOR_MASK_KEY = (GROUP, "prior_mask")
 # the put-down prior's (LiftPrior.put_down), when put_prior_coeff > 0
 PUT_ACTION_KEY = (GROUP, "put_prior_action")
 PUT_MASK_KEY = (GROUP, "put_prior_mask")
+
+
+def eval_env_of(env_kwargs: Any) -> str:
+    """The env the periodic evaluation plays, as canonical JSON: ``env_kwargs`` without the
+    training-only fields and the two it sets itself (start mix, episode length)."""
+    kw = {k: v for k, v in evaluation_kwargs(dict(env_kwargs)).items() if k not in ("start_mix", "max_episode_steps")}
+    return json.dumps(kw, sort_keys=True, default=list)
 
 
 def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]:
@@ -624,11 +631,12 @@ class AmpTrainer:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in ((k, get(k)) for k in EVAL_SETTINGS)}
 
     def _eval_settings(self) -> dict[str, Any]:
-        return self._settings(lambda k: getattr(self.cfg, k, None))
+        return {**self._settings(lambda k: getattr(self.cfg, k, None)), "eval_env": eval_env_of(self.cfg.env_kwargs)}
 
     def _stored_settings(self, ckpt: dict[str, Any]) -> dict[str, Any]:
         # checkpoints before eval_rank kept no settings beside their best score: the saved config's
-        return self._settings({**SETTING_DEFAULTS, **ckpt.get("config", {})}.get)
+        config = ckpt.get("config", {})
+        return {**self._settings({**SETTING_DEFAULTS, **config}.get), "eval_env": eval_env_of(config.get("env_kwargs", {}))}
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
@@ -674,7 +682,9 @@ class AmpTrainer:
         best = dict(ckpt["best_eval"]) if ckpt.get("best_eval") else None
         # a best score measured under other settings (a resume with --set eval_start=...) is not
         # comparable: the run scores afresh from its resumed state
-        stored = {**SETTING_DEFAULTS, **best.get("settings", self._stored_settings(ckpt))} if best is not None else None
+        # (and one measured on another evaluation env, a resume with --env-set stand_offset=...; saved
+        # before the env was kept beside the score: the checkpoint's own env)
+        stored = {**SETTING_DEFAULTS, **self._stored_settings(ckpt), **best.get("settings", {})} if best is not None else None
         self.best_eval = best if stored == self._eval_settings() else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
