@@ -25,7 +25,7 @@ from .humanoid import DOF_NAMES, action_map
 BALANCE_GAIN = 4.0  # ankle pitch (rad) per metre of centre of mass ahead of the feet (holds 5 kg; 2 s without)
 FOOT_CENTRE = 0.045  # foot box centre ahead of the ankle, m
 # what `coohoi demo` shows by default: the shipped carry policy from a holding start (seed 0 sets
-# the box down 0.20 m from the target at 10 s), or, with --policy none or without the baselines
+# the box down 0.08 m from the target at 10 s), or, with --policy none or without the baselines
 # extra, the scripted hold
 DEFAULT_POLICY = "carry_put"
 POLICY_SECONDS = 10.0
@@ -176,8 +176,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--mass", type=positive_float, default=5.0, help="box mass, kg")
     p.add_argument("--policy", default=DEFAULT_POLICY, metavar="NAME",
                    help=f"a shipped policy (coohoi_baselines.pretrained) or a policy file (default {DEFAULT_POLICY}: "
-                        "it carries the box to the target and sets it down in 69 %% of holding starts, and lifts it "
-                        "from the floor in 84 %% of grip starts); "
+                        "it carries the box to the target and sets it down in 78 %% of holding starts, and lifts it "
+                        "from the floor in 88 %% of grip starts); "
                         "'none': the scripted controller")
     p.add_argument("--start", default="holding", choices=tuple(t for t in START_TYPES if t != "reference"),
                    help="with --policy: how the episode starts (default holding: box in the hands)")
