@@ -10,8 +10,8 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
 below ``steps`` (``rows="grip_or_reached"``: also default and walking starts from reaching their
-stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of the clip's joint angles at frame
-grip + k of the lift (``starts.builders.lift_frames``: the grip frame to the top, then held).
+stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of
+the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip frame to the top, then held).
 Which frame k, by ``phase`` (``PHASES``):
 
 - ``"state"`` (default): the clip frame nearest the agent's current joint rotations (the AMP
@@ -162,11 +162,13 @@ PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Flags, Flags], torch.Tensor
     "time": _time_phase, "state": _state_phase, "forward": _forward_phase}
 
 
-def _grip_start_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags, stages: Flags) -> torch.Tensor:
+def _grip_start_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
+                     stages: Flags) -> torch.Tensor:
     return (start_type.round().long() == GRIP_CODE) & (t < prior.steps)
 
 
-def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags, stages: Flags) -> torch.Tensor:
+def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
+                      stages: Flags) -> torch.Tensor:
     if near is None:
         raise ValueError("the 'near_target' prior rows need the rows' near flags")
     return near.bool() & (t < prior.steps)

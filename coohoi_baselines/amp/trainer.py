@@ -311,7 +311,9 @@ class AmpTrainer:
         if self.lift_prior is not None:  # the clip's action at each grip-start step (amp/lift_prior.py)
             info = td.get((GROUP, "info"))
             stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1)
-            gripping = (info.get("grip_distance") <= StageLimits.grip_radius) | stages[..., STAGES.index("gripped")].bool()
+            # the hands hold the grip: within SPEC §6's radius now, or the episode gripped already
+            gripping = (info.get("grip_distance") <= StageLimits.grip_radius) \
+                | stages[..., STAGES.index("gripped")].bool()
             action, mask = self.lift_prior.targets(info.get("start_type"), info.get("episode_step"),
                                                    info.get("amp_obs"), gripping=gripping, stages=stages)
             td.set(PRIOR_ACTION_KEY, action)
@@ -636,7 +638,8 @@ class AmpTrainer:
     def _stored_settings(self, ckpt: dict[str, Any]) -> dict[str, Any]:
         # checkpoints before eval_rank kept no settings beside their best score: the saved config's
         config = ckpt.get("config", {})
-        return {**self._settings({**SETTING_DEFAULTS, **config}.get), "eval_env": eval_env_of(config.get("env_kwargs", {}))}
+        return {**self._settings({**SETTING_DEFAULTS, **config}.get),
+                "eval_env": eval_env_of(config.get("env_kwargs", {}))}
 
     # ------------------------------------------------------------------ checkpoints
     def save(self, path: Optional[Path] = None) -> Path:
