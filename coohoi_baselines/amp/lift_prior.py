@@ -11,7 +11,8 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
 below ``steps`` (``rows="grip_or_reached"``: also default and walking starts from reaching their
 stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of
-the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip frame to the top, then held).
+the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip
+frame to the top, then held).
 Which frame k, by ``phase`` (``PHASES``):
 
 - ``"state"`` (default): the clip frame nearest the agent's current joint rotations (the AMP
