@@ -1,6 +1,8 @@
 """``coohoi demo``: the shipped carry policy, or a scripted humanoid, in ``CooHOI-Carry-v0``, to a video.
 
-By default it runs the shipped ``carry_put`` policy from a holding start (``run_policy_demo``).
+By default it runs the shipped ``carry_put`` policy from a holding start (the baselines'
+``coohoi_baselines.pretrained.demo.run_policy_demo``, found by name as the CLI finds its commands:
+the env package does not import the trainers' package).
 With ``--policy none`` (or without the baselines extra) it runs a scripted controller, which
 needs no learning: the episode starts (reference-state init) from the
 standing hold at the end of the bundled pick-up clip, box squeezed between the hands; the
@@ -14,6 +16,7 @@ grip: the hands rose 6 cm, the box 0 — measured; so the script does not try.)
 from __future__ import annotations
 
 import argparse
+import importlib
 from typing import Optional
 
 import numpy as np
@@ -28,6 +31,8 @@ FOOT_CENTRE = 0.045  # foot box centre ahead of the ankle, m
 # the box down 0.08 m from the target at 10 s), or, with --policy none or without the baselines
 # extra, the scripted hold
 DEFAULT_POLICY = "carry_put"
+# the policy demo lives beside the shipped policies; named, not imported (the CLI registry's way)
+POLICY_DEMO = "coohoi_baselines.pretrained.demo"
 POLICY_SECONDS = 10.0
 SCRIPT_SECONDS = 5.0
 
@@ -65,7 +70,7 @@ def write_strip(out: str, frames: list, count: int) -> None:
     imageio.imwrite(out, np.concatenate([frames[i] for i in picks], axis=1))
 
 
-def _write(env, out: str, frames: list, strip: Optional[str], strip_frames: int) -> None:
+def write_outputs(env, out: str, frames: list, strip: Optional[str], strip_frames: int) -> None:
     """A demo's video (and strip, if asked for) at the env's frame rate; closes the env."""
     write_video(out, frames, env.metadata["render_fps"])
     if strip:
@@ -103,34 +108,9 @@ def run_demo(out: str, seconds: float = 5.0, width: int = 480, height: int = 360
         frames.append(env.render())
         if terminated or truncated:
             break
-    _write(env, out, frames, strip, strip_frames)
+    write_outputs(env, out, frames, strip, strip_frames)
     return {"frames": len(frames), "box_height_max": max(heights), "box_height_end": heights[-1],
             "box_height_min": min(heights), "reward_held_mean": float(np.mean(held))}
-
-
-def run_policy_demo(out: str, name: str, seconds: float = 8.0, width: int = 480, height: int = 360, seed: int = 0,
-                    start: str = "holding", strip: Optional[str] = None, strip_frames: int = 6) -> dict:
-    """Run a shipped policy (``coohoi_baselines.pretrained``) on its own config from ``start``
-    starts and write ``out`` (and a strip of frames, as ``run_demo``); returns the episode's stage
-    flags and distance to the target."""
-    import gymnasium as gym
-
-    import coohoi_envs  # noqa: F401
-    from coohoi_baselines import pretrained  # the baselines extra: the caller checks it is there
-
-    policy = pretrained.load(name)
-    kwargs = dict(policy.env_kwargs, init="default", start_mix={start: 1.0})
-    env = gym.make("CooHOI-Carry-v0", render_mode="rgb_array", render_width=width, render_height=height, **kwargs)
-    obs, info = env.reset(seed=seed)
-    frames = [env.render()]
-    for _ in range(int(round(seconds / env.unwrapped.core.dt))):
-        obs, _, terminated, truncated, info = env.step(policy(obs[None].astype(np.float32))[0])
-        frames.append(env.render())
-        if terminated or truncated:
-            break
-    _write(env, out, frames, strip, strip_frames)
-    stages = {k.removeprefix("stage_"): bool(v) for k, v in info.items() if k.startswith("stage_")}
-    return {"frames": len(frames), "distance": float(info["distance_to_target"]), **stages}
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -142,7 +122,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     policy = None if args.policy.lower() == "none" else args.policy
     if policy is not None:
         try:
-            import coohoi_baselines.pretrained as pretrained
+            policy_demo = importlib.import_module(POLICY_DEMO)
         except ImportError as err:
             if policy != DEFAULT_POLICY:
                 raise UsageError(f"--policy needs the baselines extra ({err}): pip install -e \".[baselines]\"") from None
@@ -152,8 +132,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
             policy = None
     if policy is not None:
         with user_input("--policy"):
-            pretrained.load(policy)
-        r = run_policy_demo(args.out, policy, args.seconds or POLICY_SECONDS, args.width, args.height, args.seed,
+            policy_demo.load(policy)
+        r = policy_demo.run_policy_demo(args.out, policy, args.seconds or POLICY_SECONDS, args.width, args.height, args.seed,
                             args.start, **strip)
         print(f"wrote {args.out}: {r['frames']} frames from a {args.start} start; box {r['distance']:.2f} m from its "
               "target at the end; stages: " + (", ".join(k for k, v in r.items() if v is True) or "none"))

@@ -54,17 +54,33 @@ def test_default_demo_is_the_shipped_carry_policy(tmp_path, capsys):
 
 
 def test_default_demo_without_the_baselines_extra_falls_back_to_the_script(tmp_path, capsys, monkeypatch):
-    import builtins
+    import sys
 
-    real_import = builtins.__import__
+    from coohoi_envs import demo
 
-    def no_baselines(name, *a, **k):
-        if name.startswith("coohoi_baselines"):
-            raise ImportError("No module named 'coohoi_baselines'")
-        return real_import(name, *a, **k)
-
-    monkeypatch.setattr(builtins, "__import__", no_baselines)
+    # the policy demo cannot be imported (as without torch): None in sys.modules halts its import
+    monkeypatch.setitem(sys.modules, demo.POLICY_DEMO, None)
     assert cli.main(["demo", "--out", str(tmp_path / "d.gif"), "--seconds", "0.2", "--width", "32",
                      "--height", "24"]) == 0
     said = capsys.readouterr().out
     assert "showing the scripted demo" in said and "box above its resting height" in said
+    # another policy than the default one needs the extra: one line, exit 2
+    assert cli.main(["demo", "--policy", "carry_hold", "--out", str(tmp_path / "e.gif")]) == 2
+    assert "baselines extra" in capsys.readouterr().err
+
+
+def test_the_env_package_names_the_policy_demo_without_importing_the_baselines():
+    """coohoi_envs.demo finds the policy demo by name (as the CLI its commands): no import of the
+    trainers' package in the env package's demo module."""
+    import ast
+    import importlib
+    import inspect
+
+    from coohoi_envs import demo
+
+    tree = ast.parse(inspect.getsource(demo))
+    named = [n.module if isinstance(n, ast.ImportFrom) else a.name for n in ast.walk(tree)
+             if isinstance(n, (ast.Import, ast.ImportFrom)) for a in getattr(n, "names", [])]
+    assert not [m for m in named if m and m.startswith("coohoi_baselines")]
+    policy_demo = importlib.import_module(demo.POLICY_DEMO)
+    assert callable(policy_demo.run_policy_demo) and callable(policy_demo.load)
