@@ -52,20 +52,12 @@ class DiscLoss:
 def discriminator_loss(disc: Discriminator, motion: torch.Tensor, policy: torch.Tensor, w_gp: float = 5.0,
                        w_logit: float = 0.01, w_decay: float = 1e-4) -> DiscLoss:
     """The full objective on raw (un-normalised) stacked features ``motion`` and ``policy``."""
-    # one forward over both sets (not one each plus the penalty's own): the same loss and
-    # gradients with a third of the small-matrix launches; the normaliser is not trained, so the
-    # input may be a leaf the penalty differentiates against
-    n = motion.shape[0]
-    x = torch.cat((disc.amp_norm(motion), disc.amp_norm(policy))).detach().requires_grad_(w_gp > 0)
-    logits = disc.logits_normalised(x)
-    lm, lp = logits[:n], logits[n:]
+    m_norm, p_norm = disc.amp_norm(motion), disc.amp_norm(policy)
+    lm = disc.logits_normalised(m_norm)
+    lp = disc.logits_normalised(p_norm)
     bce_m = F.binary_cross_entropy_with_logits(lm, torch.ones_like(lm))
     bce_p = F.binary_cross_entropy_with_logits(lp, torch.zeros_like(lp))
-    if w_gp > 0:  # E_motion |d logit / dx|²: a policy row's logit does not depend on a motion row
-        (grad,) = torch.autograd.grad(lm.sum(), x, create_graph=True)
-        gp = grad[:n].square().sum(-1).mean()
-    else:
-        gp = lm.new_zeros(())
+    gp = gradient_penalty(disc, m_norm) if w_gp > 0 else lm.new_zeros(())
     logit_reg = disc.logit_weights().square().sum()
     decay = sum(w.square().sum() for w in disc.all_weights())
     loss = 0.5 * (bce_m + bce_p) + w_gp * gp + w_logit * logit_reg + w_decay * decay
