@@ -62,7 +62,7 @@ def eval_env_of(env_kwargs: Any) -> str:
     """The env the periodic evaluation plays, as canonical JSON: ``env_kwargs`` without the
     training-only fields and the two it sets itself (start mix, episode length)."""
     kw = {k: v for k, v in evaluation_kwargs(dict(env_kwargs)).items() if k not in ("start_mix", "max_episode_steps")}
-    return json.dumps(kw, sort_keys=True, default=list)
+    return json.dumps(kw, sort_keys=True, default=str)  # tuples are lists already; anything else by its text
 
 
 def stage_metrics_of(td: TensorDictBase, done: torch.Tensor) -> dict[str, float]:
