@@ -19,7 +19,7 @@ from ..common.periodic_eval import DEFAULT_RANK, check_rank, eval_starts
 from ..common.periodic_eval import SCORES as EVAL_SCORES
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
-from .lift_prior import ROWS as LIFT_PRIOR_ROWS
+from .lift_prior import LIFT_ROWS as LIFT_PRIOR_ROWS
 from .lift_prior import TABLE_STARTS as LIFT_PRIOR_TABLE_STARTS
 
 
@@ -237,8 +237,8 @@ class AmpConfig:
             raise ValueError(f"lift_prior_lookahead must be an int >= 0 (clip frames), got {self.lift_prior_lookahead!r}")
         if self.lift_prior_from not in LIFT_PRIOR_TABLE_STARTS:
             raise ValueError(f"lift_prior_from must be one of {LIFT_PRIOR_TABLE_STARTS}, got {self.lift_prior_from!r}")
-        if self.lift_prior_rows not in LIFT_PRIOR_ROWS or self.lift_prior_rows == "near_target":
-            raise ValueError(f"lift_prior_rows must be one of ['grip_or_reached', 'grip_start'], got {self.lift_prior_rows!r}")
+        if self.lift_prior_rows not in LIFT_PRIOR_ROWS:
+            raise ValueError(f"lift_prior_rows must be one of {sorted(LIFT_PRIOR_ROWS)}, got {self.lift_prior_rows!r}")
         if not isinstance(self.lift_prior_steps, int) or self.lift_prior_steps < 1:
             raise ValueError(f"lift_prior_steps must be an int >= 1, got {self.lift_prior_steps!r}")
         if not isinstance(self.put_prior_coeff, (int, float)) or not (self.put_prior_coeff >= 0 and math.isfinite(self.put_prior_coeff)):

@@ -137,7 +137,7 @@ def _time_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: F
     return torch.floor(t.float() * prior.speed).long()
 
 
-def _frame_distances(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags) -> torch.Tensor:
+def _frame_distances(prior: LiftPrior, amp_frame: Flags) -> torch.Tensor:
     """(rows, F) joint-feature distances of each row's pose to the table's frames."""
     if amp_frame is None:
         raise ValueError(f"the {prior.phase!r} lift prior phase needs the rows' AMP frames")
@@ -146,13 +146,13 @@ def _frame_distances(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags) -> tor
 
 
 def _state_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
-    return _frame_distances(prior, t, amp_frame).argmin(-1).reshape(t.shape) + prior.lookahead
+    return _frame_distances(prior, amp_frame).argmin(-1).reshape(t.shape) + prior.lookahead
 
 
 def _forward_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
     if gripping is None:
         raise ValueError("the 'forward' lift prior phase needs the rows' gripping flags")
-    d = _frame_distances(prior, t, amp_frame)
+    d = _frame_distances(prior, amp_frame)
     before_grip = torch.arange(d.shape[-1], device=d.device) < prior.grip_index
     d = d.masked_fill(gripping.reshape(-1, 1).bool() & before_grip, float("inf"))
     return d.argmin(-1).reshape(t.shape) + prior.lookahead
@@ -190,6 +190,8 @@ def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.T
 # which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
 ROWS: dict[str, Callable[[LiftPrior, torch.Tensor, torch.Tensor, Flags, Flags], torch.Tensor]] = {
     "grip_start": _grip_start_rows, "near_target": _near_target_rows, "grip_or_reached": _grip_or_reached_rows}
+# the rows a lift prior may cover (the trainer's lift_prior_rows); "near_target" is the put-down prior's
+LIFT_ROWS = tuple(r for r in ROWS if r != "near_target")
 
 
 def near_target_rows(obs: torch.Tensor, radius: float, observe_mass: bool = False) -> torch.Tensor:
@@ -208,4 +210,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss", "near_target_rows"]
+__all__ = ["GRIP_CODE", "LIFT_ROWS", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss", "near_target_rows"]

@@ -687,7 +687,7 @@ class AmpTrainer:
         # comparable: the run scores afresh from its resumed state
         # (and one measured on another evaluation env, a resume with --env-set stand_offset=...; saved
         # before the env was kept beside the score: the checkpoint's own env)
-        stored = {**SETTING_DEFAULTS, **self._stored_settings(ckpt), **best.get("settings", {})} if best is not None else None
+        stored = {**self._stored_settings(ckpt), **best.get("settings", {})} if best is not None else None
         self.best_eval = best if stored == self._eval_settings() else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
