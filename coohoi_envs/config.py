@@ -16,7 +16,7 @@ from .scene import MAX_AGENTS, PhysicsConfig
 
 INIT_MODES = ("default", "reference", "mixed")
 # how an episode started (SPEC §6 splits the stage metrics by it): codes of CarryCore.start_type
-START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift", "walking", "put_down")  # codes: positions (append only)
+START_TYPES = ("default", "reference", "stand_point", "holding", "grip", "lift", "walking", "put_down", "walk_end")  # codes: positions (append only)
 HANDLE_MODES = ("random", "facing")  # which handle an episode uses (single agent)
 RENDER_MODES = (None, "rgb_array", "human")
 Range = tuple[float, float]
@@ -100,6 +100,11 @@ class CarryConfig:
     # at the clip's box size. Session 28: from the grip frame carry_put lifts 84 %, from the
     # pre-grasp pose (0.37 s earlier in the clip) it closes the hands in 6-14 %, after a walk never
     grip_phase: tuple = (1.0, 1.0)
+    # a training aid, not SPEC: walk_end starts replay the humanoid states of this many recent walks'
+    # ends (default and walking starts at the moment they reach the stand point), placed at a fresh
+    # draw's stand point. Session 30: every policy ends its walk crouched 0.24-0.32 m short of the
+    # grip, a state no clip start (stand_point, grip) covers, so the grip is never practised from it
+    walk_end_capacity: int = 1024
     # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
     # short walks first; 1 = the drawn distance). Single-agent.
     approach_scale: float = 1.0
@@ -236,6 +241,9 @@ class CarryConfig:
         if not sum(w) + self.face_weight + self.carry_speed_weight + self.put_weight > 0:
             raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r}, carry_speed_weight="
                              f"{self.carry_speed_weight!r} and put_weight={self.put_weight!r}: some weight must be > 0")
+        if not isinstance(self.walk_end_capacity, int) or isinstance(self.walk_end_capacity, bool) \
+                or self.walk_end_capacity < 1:
+            raise ValueError(f"walk_end_capacity must be an int >= 1, got {self.walk_end_capacity!r}")
         if not isinstance(self.termination_grace_steps, int) or self.termination_grace_steps < 0:
             raise ValueError(f"termination_grace_steps must be an int >= 0, got {self.termination_grace_steps!r}")
         if self.render_mode not in RENDER_MODES:
@@ -310,7 +318,7 @@ def check_holding_target_scale(scale: Any) -> float:
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
 TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
-                                           "grip_phase": (1.0, 1.0)}
+                                           "grip_phase": (1.0, 1.0), "walk_end_capacity": 1024}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

@@ -27,9 +27,11 @@ from .rotations import quat_from_yaw
 from .scene import build_scene
 from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
 from .starts import world_writes
+from .starts.walk_end import WalkEndBuffer, record_walk_ends
 from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-exported: core.REASONS, ...)
 
 _LIFTED = stage_metrics.STAGES.index("lifted")
+_REACHED = stage_metrics.STAGES.index("reached")
 
 START_RETRIES = 3  # redraws of a start rejected for penetration before it becomes a default start
 MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start
@@ -111,6 +113,10 @@ class CarryCore:
         self.steps = np.zeros(B, dtype=np.int64)
         self.start_type = np.zeros(B, dtype=np.int8)  # per world, a code into config.START_TYPES
         self._warnings = np.zeros(B, dtype=np.int64)
+        # the humanoid states in which recent walks reached the stand point: walk_end starts replay them
+        self.walk_ends = WalkEndBuffer(config.walk_end_capacity, 7 + self.idx.dof_qpos.shape[1],
+                                       6 + self.idx.dof_qvel.shape[1])
+        self._walks = np.isin(np.arange(len(START_TYPES)), [START_TYPES.index("default"), START_TYPES.index("walking")])
         self.seed(seed)
         self.set_start_mix(dict(zip(START_TYPES, config.start_probabilities())))
         self.holding_target_scale = config.holding_target_scale
@@ -335,9 +341,14 @@ class CarryCore:
         res.truncated |= failed
         res.reason[failed] = REASONS.index("physics")
         res.terminated &= ~failed
+        was_reached = self.stages.flags[:, _REACHED].copy()
         stage_metrics.update(self.stages, self._stage_limits, res.terminated & (res.reason == REASONS.index("fall")),
                              res.stand_distance, res.root_speed, res.grip_distance, res.bottom, res.distance,
                              res.success)
+        if self.A == 1:  # a walk's end: kept for walk_end starts
+            ended = self.stages.flags[:, _REACHED] & ~was_reached & self._walks[self.start_type] & ~res.terminated
+            if ended.any():
+                record_walk_ends(self, np.flatnonzero(ended))
         if self.cfg.drop_termination:
             self._end_drops(res, failed)
         return res

@@ -149,17 +149,17 @@ def test_grip_or_reached_rows_add_walks_from_the_stand_point_until_the_lift():
 
     prior = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", phase="forward", rows="grip_or_reached")
     codes = [GRIP_CODE, START_TYPES.index("default"), START_TYPES.index("default"), START_TYPES.index("walking"),
-             START_TYPES.index("holding"), GRIP_CODE]
-    stages = torch.zeros(6, len(STAGES), dtype=torch.bool)
-    stages[[1, 3, 4], STAGES.index("reached")] = True
+             START_TYPES.index("holding"), GRIP_CODE, START_TYPES.index("walk_end"), START_TYPES.index("walk_end")]
+    stages = torch.zeros(8, len(STAGES), dtype=torch.bool)
+    stages[[1, 3, 4, 6], STAGES.index("reached")] = True
     stages[3, STAGES.index("lifted")] = True
-    t = torch.tensor([5.0, 300.0, 300.0, 300.0, 300.0, 300.0])  # walks cover any step; grip starts t < 60
-    amp = torch.zeros(6, 105)
-    _, mask = prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(6, dtype=torch.bool),
+    t = torch.tensor([5.0, 300.0, 300.0, 300.0, 300.0, 300.0, 300.0, 300.0])  # walks cover any step; grip starts t < 60
+    amp = torch.zeros(8, 105)
+    _, mask = prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(8, dtype=torch.bool),
                             stages=stages)
-    assert mask.tolist() == [True, True, False, False, False, False]
+    assert mask.tolist() == [True, True, False, False, False, False, True, False]
     with pytest.raises(ValueError, match="stage flags"):
-        prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(6, dtype=torch.bool))
+        prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(8, dtype=torch.bool))
 
 
 def test_envs_report_the_farther_hands_grip_distance():

@@ -33,7 +33,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping, Optional
 
-START_KINDS = ("default", "stand_point", "holding", "grip", "lift", "walking", "put_down")  # grip, lift, walking, put_down: none unless a mix asks
+from coohoi_envs.config import START_TYPES
+
+# every start type but reference; grip, lift, walking, put_down, walk_end: none unless a mix asks
+START_KINDS = tuple(t for t in START_TYPES if t != "reference")
 
 
 def _check_mix(name: str, mix: Mapping[str, float]) -> dict[str, float]:

@@ -9,7 +9,7 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
     L_prior = mean over prior rows of Σ_dims (μ − a_clip(k))²
 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
-below ``steps`` (``rows="grip_or_reached"``: also default and walking starts from reaching their
+below ``steps`` (``rows="grip_or_reached"``: also default, walking and walk_end starts from reaching their
 stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of
 the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip
 frame to the top, then held).
@@ -56,7 +56,8 @@ from coohoi_envs.terms.observations import AMP_JOINT_FEATURES, observation_layou
 from coohoi_envs.terms.stage_metrics import STAGES
 
 GRIP_CODE = START_TYPES.index("grip")
-WALK_CODES = (START_TYPES.index("default"), START_TYPES.index("walking"))  # starts that walk to the box
+# starts that walk to the box, or begin where a recorded walk ended
+WALK_CODES = (START_TYPES.index("default"), START_TYPES.index("walking"), START_TYPES.index("walk_end"))
 # where the action table begins: "grip", the grip frame (the lift alone); "reach", the pick-up
 # clip's first frame, standing at the box (the reach-in, crouch and squeeze, then the lift), for
 # grip starts drawn along the reach-in (CarryConfig.grip_phase), where the lift table's nearest
@@ -177,12 +178,12 @@ def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tenso
 
 def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
                           stages: Flags) -> torch.Tensor:
-    # also a walk's end: default and walking starts from reaching the stand point (where the
+    # also a walk's end: default, walking and walk_end starts from reaching the stand point (where the
     # pick-up clip's first frame stands, the reach-in table's start) until the lift holds
     if stages is None:
         raise ValueError("the 'grip_or_reached' prior rows need the rows' stage flags")
     code = start_type.round().long()
-    walks = (code == WALK_CODES[0]) | (code == WALK_CODES[1])
+    walks = torch.isin(code, torch.tensor(WALK_CODES, device=code.device))
     at_box = stages[..., STAGES.index("reached")].bool() & ~stages[..., STAGES.index("lifted")].bool()
     return _grip_start_rows(prior, start_type, t, near, stages) | (walks & at_box)
 

@@ -1,6 +1,6 @@
 """Curriculum starts (docs/env.md "Task layouts and starts"): where an episode begins.
 
-Eight start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
+Nine start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mix``:
 
 - ``default``: standing at rest at the drawn position and heading (SPEC §3);
 - ``reference``: a random motion-library frame (``reference_init``), velocities × ``reference_velocity_scale``;
@@ -19,7 +19,9 @@ Eight start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_m
   ``CarryConfig.walking_clips`` (forward walks) at the clip's velocity — the walk from inside it;
 - ``put_down``: a ``lift`` pose (the bundled put_down clip is the pick-up clip reversed, so its
   frames are these) with the target within ``near_radius`` of the held box, along its drawn
-  offset — the put-down's reverse curriculum, from the box almost down to the top of the lift.
+  offset — the put-down's reverse curriculum, from the box almost down to the top of the lift;
+- ``walk_end``: a recorded state of the policy's own walk as it reached the stand point
+  (``walk_end.WalkEndBuffer``), at the drawn handle — the grip from where walks end.
 
 Every builder returns a ``Start``: the humanoid state of its rows, PD targets at that pose, and the
 object velocity of the rows whose object it placed. The core writes them and redoes any start that
@@ -39,6 +41,7 @@ from ..humanoid import HAND_INDEX, humanoid_model
 from ..objects import ObjectAsset
 from .reference_init import HOI_CATEGORIES, Start, clips_tagged, holding_start, reference_start
 from .resets import EpisodeDraw
+from .walk_end import handle_face
 from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
 
 PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far outside the grip faces
@@ -140,21 +143,14 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     hands_rel = quat_rotate(to_local[:, None], library.body_pos[g][:, list(HAND_INDEX)] - library.object_pos[g][:, None])
     face_dist = -root_rel[:, 0] - clip_half[0]  # root behind the box's near face
 
-    h = d.handle[w, 0]
-    h_center = np.stack([x.center for x in asset.handles])[h]  # object frame, unscaled
-    h_half = np.stack([x.half_extents for x in asset.handles])[h]  # along the handle frame's axes
+    h_half = np.stack([x.half_extents for x in asset.handles])[d.handle[w, 0]]  # along the handle frame's axes
     reach = np.abs(hands_rel[..., 1]).min(axis=1) - hand_radius() - HAND_CLEARANCE
     clip_scale = clip_half.mean() / asset.half_extents.mean()  # the upper arms pass just over its top edges
     d.scale[w] = clip_scale if squeeze else np.minimum(d.scale[w], np.minimum(reach / h_half[:, 1], clip_scale))
-    s = d.scale[w]
-    d.object_pos[w, 2] = d.target_pos[w, 2] = asset.rest_height * s
-    obj_mat = quat_to_mat(d.object_quat[w])
-    frame = np.einsum("nij,njk->nik", obj_mat, handle_mats[h])  # handle frame in the world
-    heading = np.arctan2(frame[:, 1, 0], frame[:, 0, 0])  # its x axis: stand point → object
+    d.object_pos[w, 2] = d.target_pos[w, 2] = asset.rest_height * d.scale[w]
+    face, heading = draw_faces(asset, d, w, handle_mats)  # the handle's outer face; heading: → object
     fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
     left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
-    held = d.object_pos[w, :2] + np.einsum("nij,nj->ni", obj_mat, h_center * s[:, None])[:, :2]
-    face = held - (h_half[:, 0] * s)[:, None] * fwd  # centre of the handle's outer face
     root_xy = face - face_dist[:, None] * fwd + root_rel[:, 1:2] * left
     d.agent_pos[w, 0] = root_xy
     d.agent_yaw[w, 0] = heading
@@ -164,6 +160,15 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), library.qpos[g, 3:7])
     return Start(rows=w, qpos=qpos, qvel=np.zeros((k, A, library.qvel.shape[1])),
                  object_rows=np.zeros(0, dtype=np.int64), object_qvel=np.zeros((0, 6)))
+
+
+def draw_faces(asset: ObjectAsset, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``walk_end.handle_face`` of each of ``rows``' drawn handle (first agent) at its drawn pose and scale."""
+    h = d.handle[rows, 0]
+    s = d.scale[rows]
+    h_center = np.stack([x.center for x in asset.handles])[h] * s[:, None]
+    h_half_x = np.stack([x.half_extents for x in asset.handles])[h, 0] * s
+    return handle_face(d.object_pos[rows, :2], quat_to_mat(d.object_quat[rows]), h_center, h_half_x, handle_mats[h])
 
 
 def reach_frames(library) -> tuple[int, int]:
@@ -223,13 +228,13 @@ def hand_clearance(core, worlds: np.ndarray) -> np.ndarray:
 def check_mix_supported(core, probs: np.ndarray, mix) -> None:
     """Fail now, with the reason, if a core cannot build a start its mix ``probs`` (over START_TYPES) asks for."""
 
-    for name in ("holding", "grip", "lift", "put_down"):
+    for name in ("holding", "grip", "lift", "put_down", "walk_end"):
         if probs[START_TYPES.index(name)] > 0 and (core.A != 1 or core.asset.name not in HOI_CATEGORIES):
             raise ValueError(f"start_mix {dict(mix)!r}: {name} starts need a single agent and one of "
                              f"{HOI_CATEGORIES} (the clips hold a box)")
-    if any(probs[START_TYPES.index(name)] > 0 for name in ("stand_point", "grip", "lift", "put_down")):
+    if any(probs[START_TYPES.index(name)] > 0 for name in ("stand_point", "grip", "lift", "put_down", "walk_end")):
         if core.A != 1:
-            raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip, lift and put_down starts are single-agent")
+            raise ValueError(f"start_mix {dict(mix)!r}: stand_point, grip, lift, put_down and walk_end starts are single-agent")
         pre_grasp_frame(core.motions)  # raises if the motion set has no pick-up clip
     if probs[START_TYPES.index("walking")] > 0:
         walking_clip_mask(core.motions, core.cfg.walking_clips)  # raises naming a missing clip
@@ -262,6 +267,18 @@ def _walking_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 
 def _stand_point_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
     return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0])
+
+
+def _walk_end_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
+    # a recorded walk's end at the drawn handle; stand-point starts until a walk has ended
+    if core.walk_ends.size == 0:
+        return _stand_point_rows(core, d, rows)
+    face, heading = draw_faces(core.asset, d, rows, core.pool.handle_mat[0])
+    qpos, qvel = core.walk_ends.draw(core.rng, face, heading)
+    d.agent_pos[rows, 0] = qpos[:, :2]
+    d.agent_yaw[rows, 0] = yaw_of(qpos[:, 3:7])
+    return Start(rows=rows, qpos=qpos[:, None], qvel=qvel[:, None], object_rows=np.zeros(0, dtype=np.int64),
+                 object_qvel=np.zeros((0, 6)))
 
 
 def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
@@ -304,7 +321,7 @@ def _target_along(d: EpisodeDraw, worlds: np.ndarray, fraction) -> None:
 START_BUILDERS = {START_TYPES.index(name): build for name, build in (
     ("reference", _reference_rows), ("stand_point", _stand_point_rows), ("holding", _holding_rows),
     ("grip", _grip_rows), ("lift", _lift_rows), ("walking", _walking_rows),
-    ("put_down", _put_down_rows))}
+    ("put_down", _put_down_rows), ("walk_end", _walk_end_rows))}
 
 LIFTED_BOTTOM = 0.05  # m: SPEC §5's "lifted", the object's lowest bounding-box corner this high
 
@@ -321,4 +338,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
+           "clips_tagged", "draw_faces", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]

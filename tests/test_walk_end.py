@@ -1,0 +1,121 @@
+"""Walk-end starts (coohoi_envs.starts.walk_end): recorded where walks reach the stand point, replayed."""
+
+import numpy as np
+import pytest
+
+from coohoi_envs.config import PRESETS, START_TYPES, CarryConfig
+from coohoi_envs.core import CarryCore
+from coohoi_envs.rotations import quat_from_yaw, quat_to_mat, yaw_of
+from coohoi_envs.scripted.episodes import hold_start_pose
+from coohoi_envs.starts.walk_end import WalkEndBuffer, handle_face, record_walk_ends, world_faces
+from coohoi_envs.terms.stage_metrics import STAGES
+
+REACHED = STAGES.index("reached")
+EASY = dict(PRESETS["easy_aligned"])
+
+
+def _states(rng, k):
+    q = rng.normal(size=(k, 35))
+    q[:, 3:7] = quat_from_yaw(rng.uniform(-np.pi, np.pi, k))
+    return q, rng.normal(size=(k, 34))
+
+
+class _InOrder:
+    """An rng stand-in whose draws pick the buffer's entries in order."""
+
+    def integers(self, lo, hi, n):
+        return np.arange(n) % hi
+
+
+def test_buffer_puts_a_state_back_at_its_own_face_and_moves_it_with_another():
+    rng = np.random.default_rng(0)
+    buf = WalkEndBuffer(8, 35, 34)
+    q, v = _states(rng, 5)
+    face, heading = rng.normal(size=(5, 2)), rng.uniform(-3, 3, 5)
+    buf.add(q, v, face, heading)
+    q2, v2 = buf.draw(_InOrder(), face, heading)
+    np.testing.assert_allclose(q2, q, atol=1e-12)
+    np.testing.assert_allclose(v2, v, atol=1e-12)
+    # at a face turned by 90 degrees and moved, the root turns and moves with it; joints are kept
+    q3, v3 = buf.draw(_InOrder(), face + 1.0, heading + np.pi / 2)
+    off, off3 = q[:, :2] - face, q3[:, :2] - (face + 1.0)
+    np.testing.assert_allclose(off3, np.stack((-off[:, 1], off[:, 0]), axis=1), atol=1e-12)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (yaw_of(q3[:, 3:7]) - yaw_of(q[:, 3:7])))), np.pi / 2, atol=1e-9)
+    np.testing.assert_allclose(v3[:, :2], np.stack((-v[:, 1], v[:, 0]), axis=1), atol=1e-12)
+    np.testing.assert_array_equal(q3[:, 7:], q[:, 7:])
+    np.testing.assert_array_equal(v3[:, 2:], v[:, 2:])
+
+
+def test_buffer_keeps_the_latest_capacity_states():
+    rng = np.random.default_rng(1)
+    buf = WalkEndBuffer(4, 35, 34)
+    with pytest.raises(ValueError, match="no walk"):
+        buf.draw(rng, np.zeros((1, 2)), np.zeros(1))
+    q, v = _states(rng, 6)
+    zero = np.zeros((6, 2)), np.zeros(6)
+    buf.add(q[:3], v[:3], zero[0][:3], zero[1][:3])
+    buf.add(q[3:], v[3:], zero[0][3:], zero[1][3:])
+    assert (buf.size, buf.added) == (4, 6)
+    kept = {tuple(np.round(r, 9)) for r in buf.qpos}
+    assert kept == {tuple(np.round(r, 9)) for r in q[2:]}  # the oldest two were overwritten
+
+
+def test_handle_face_is_the_outer_face_centre_facing_the_object():
+    yaw = np.array([0.0, 0.7, -2.0])
+    mat = quat_to_mat(quat_from_yaw(yaw))
+    obj = np.array([[1.0, 2.0], [0.0, 0.0], [-1.0, 3.0]])
+    center = np.tile([-0.1, 0.0, 0.05], (3, 1))  # a handle box 0.1 m behind the centre, depth 0.15
+    face, heading = handle_face(obj, mat, center, np.full(3, 0.15), np.tile(np.eye(3), (3, 1, 1)))
+    np.testing.assert_allclose(heading, yaw, atol=1e-12)
+    back = np.stack((np.cos(yaw), np.sin(yaw)), axis=1)
+    np.testing.assert_allclose(face, obj - 0.25 * back, atol=1e-12)
+
+
+def test_empty_buffer_starts_as_a_stand_point_start():
+    a = CarryCore(CarryConfig(**dict(EASY, start_mix={"stand_point": 1.0})), num_worlds=8, seed=3)
+    b = CarryCore(CarryConfig(**dict(EASY, start_mix={"walk_end": 1.0})), num_worlds=8, seed=3)
+    a.reset(), b.reset()
+    assert b.walk_ends.size == 0 and np.all(b.start_type == START_TYPES.index("walk_end"))
+    np.testing.assert_array_equal(a._qpos, b._qpos)
+
+
+def test_a_walk_that_reaches_the_stand_point_is_recorded_and_replayed_at_a_new_handle():
+    core = CarryCore(CarryConfig(**dict(EASY, start_mix={"stand_point": 1.0})), num_worlds=6, seed=4)
+    core.reset()
+    core.start_type[:] = START_TYPES.index("default")  # count these as walks that just arrived
+    act = hold_start_pose()
+    steps = 0
+    while not core.stage_flags[:, REACHED].all() and steps < 40:
+        core.step(act(None, core).reshape(core.B, 1, -1))
+        steps += 1
+    assert core.stage_flags[:, REACHED].all()
+    assert core.walk_ends.size == core.walk_ends.added == core.B  # each world once, when it reached
+    other = CarryCore(CarryConfig(**dict(EASY, start_mix={"stand_point": 1.0})), num_worlds=4, seed=5)
+    other.reset()
+    record_walk_ends(other, np.arange(4))  # not walks: only the step's rule filters by start type
+    assert other.walk_ends.size == 4
+    # replayed into another core: each start is a recorded state at its own world's face
+    core.walk_ends.draw, buf = (lambda rng, face, heading: WalkEndBuffer.draw(buf, _InOrder(), face, heading)), core.walk_ends
+    core.set_start_mix({"walk_end": 1.0})
+    core.reset()
+    # a replay into a larger box than its own may put a knee inside it: redrawn, then a default start
+    rows = np.flatnonzero(core.start_type == START_TYPES.index("walk_end"))
+    assert rows.size >= core.B // 2
+    assert np.all(core.start_type[core.start_type != START_TYPES.index("walk_end")] == START_TYPES.index("default"))
+    face, heading = world_faces(core, rows)
+    c, s = np.cos(heading), np.sin(heading)
+    rel = core._qpos[rows, :2] - face
+    local = np.stack((c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]), axis=1)
+    dofs = core._qpos[rows][:, core.idx.dof_qpos[0]]
+    entry = np.argmin(np.abs(dofs[:, None] - buf.qpos[None, :buf.size, 7:]).max(axis=2), axis=1)
+    np.testing.assert_allclose(dofs, buf.qpos[entry, 7:], atol=1e-12)  # each a recorded state
+    np.testing.assert_allclose(local, buf.qpos[entry, :2], atol=1e-9)  # at its own world's face
+    np.testing.assert_allclose(core._ctrl[rows][:, core.idx.ctrl[0]], dofs, atol=1e-12)  # PD at the pose
+    assert np.all(core._sensor[rows][:, core.idx.object_contact.reshape(-1)].min(axis=1) > -0.01)
+
+
+def test_walk_end_starts_are_single_agent_and_capacity_is_checked():
+    with pytest.raises(ValueError, match="walk_end_capacity"):
+        CarryConfig(walk_end_capacity=0)
+    with pytest.raises(ValueError, match="walk_end"):
+        CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"walk_end": 1.0}), num_worlds=2)
