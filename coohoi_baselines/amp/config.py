@@ -19,6 +19,7 @@ from ..common.periodic_eval import DEFAULT_RANK, check_rank, eval_starts
 from ..common.periodic_eval import SCORES as EVAL_SCORES
 from .curriculum import CurriculumConfig
 from .lift_prior import PHASES as LIFT_PRIOR_PHASES
+from .anchor import anchor_codes
 from .lift_prior import LIFT_ROWS as LIFT_PRIOR_ROWS
 from .lift_prior import TABLE_STARTS as LIFT_PRIOR_TABLE_STARTS
 
@@ -87,6 +88,11 @@ class AmpConfig:
     put_prior_coeff: float = 0.0
     put_prior_lookback: int = 2
     put_prior_radius: float = 0.2
+    # the action anchor (amp/anchor.py): weight of the loss pulling the means of the rows whose start
+    # is one of anchor_starts (START_TYPES joined by '+') towards a frozen copy of the actor as the run
+    # began (its init or the checkpoint it first resumed); 0 switches it off
+    anchor_coeff: float = 0.0
+    anchor_starts: str = "holding"
     normalize_advantage: bool = True
     normalize_value: bool = True
     # AMP (paper appendix; ASE defaults where the paper is silent)
@@ -247,6 +253,9 @@ class AmpConfig:
             raise ValueError(f"put_prior_radius must be a finite number > 0 (m), got {self.put_prior_radius!r}")
         if not isinstance(self.put_prior_lookback, int) or self.put_prior_lookback < 0:
             raise ValueError(f"put_prior_lookback must be an int >= 0 (clip frames), got {self.put_prior_lookback!r}")
+        if not isinstance(self.anchor_coeff, (int, float)) or not (self.anchor_coeff >= 0 and math.isfinite(self.anchor_coeff)):
+            raise ValueError(f"anchor_coeff must be a finite number >= 0, got {self.anchor_coeff!r}")
+        anchor_codes(self.anchor_starts)  # raises naming a bad start type
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:
             raise ValueError(f"amp_replay_keep_prob must be in [0, 1], got {self.amp_replay_keep_prob!r}")
         if self.adam_impl not in ADAM_IMPLS:

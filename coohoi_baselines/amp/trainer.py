@@ -46,6 +46,7 @@ from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
+from .anchor import ActionAnchor
 from .lift_prior import LiftPrior, lift_prior_loss, near_target_rows
 
 CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
@@ -56,6 +57,9 @@ PRIOR_MASK_KEY = (GROUP, "prior_mask")
 # the put-down prior's (LiftPrior.put_down), when put_prior_coeff > 0
 PUT_ACTION_KEY = (GROUP, "put_prior_action")
 PUT_MASK_KEY = (GROUP, "put_prior_mask")
+# the action anchor's (amp/anchor.py), when anchor_coeff > 0
+ANCHOR_ACTION_KEY = (GROUP, "anchor_action")
+ANCHOR_MASK_KEY = (GROUP, "anchor_mask")
 
 
 def eval_env_of(env_kwargs: Any) -> str:
@@ -164,6 +168,8 @@ class AmpTrainer:
             self._apply_curriculum()
         self.iteration_count, self.frames = 0, 0
         self.logger: Optional[RunLogger] = None
+        # the anchor is the actor as built (init) or resumed; a checkpoint that has one restores it
+        self.anchor = ActionAnchor(self.policy, cfg.anchor_starts) if cfg.anchor_coeff > 0 else None
         if resuming:
             self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
         elif ckpt is not None and ckpt.exists():
@@ -225,6 +231,8 @@ class AmpTrainer:
         if getattr(cfg, "put_prior_coeff", 0.0) > 0:
             self.put_prior = LiftPrior.put_down(cfg.env_kwargs, cfg.put_prior_lookback, self.device)
             self._ppo_keys = sorted(set(self._ppo_keys) | {PUT_ACTION_KEY, PUT_MASK_KEY}, key=str)
+        if cfg.anchor_coeff > 0:
+            self._ppo_keys = sorted(set(self._ppo_keys) | {ANCHOR_ACTION_KEY, ANCHOR_MASK_KEY}, key=str)
         self.replay = ReplayBuffer(storage=LazyTensorStorage(cfg.replay_size, device=self.device))
 
         if cfg.collector == "ray":
@@ -326,6 +334,11 @@ class AmpTrainer:
                                                   info.get("amp_obs"), near)
             td.set(PUT_ACTION_KEY, action)
             td.set(PUT_MASK_KEY, mask)
+
+        if self.anchor is not None:  # the frozen actor's means on the anchored start types' rows
+            action, mask = self.anchor.targets(td.get((GROUP, "observation")), td.get((GROUP, "info", "start_type")))
+            td.set(ANCHOR_ACTION_KEY, action)
+            td.set(ANCHOR_MASK_KEY, mask)
 
         # rewards per agent: r = w_G r_G + w_S r_S, r_S from the discriminator (before its update)
         amp = td.get(AMP_STACK_KEY)  # (B, T, N, K*105)
@@ -494,8 +507,8 @@ class AmpTrainer:
     def _ppo_loss(self, mb: TensorDictBase) -> tuple[TensorDictBase, dict[str, torch.Tensor]]:
         """TorchRL's PPO loss terms on ``mb`` and the weighted extra terms on the Gaussian means the
         actor produced inside it: ``loss_bounds`` (off for coefficient 0 or a tanh-normal actor,
-        whose actions are bounded by construction), ``loss_lift_prior`` and ``loss_put_prior`` (each off
-        for coefficient 0)."""
+        whose actions are bounded by construction), ``loss_lift_prior``, ``loss_put_prior`` and
+        ``loss_anchor`` (each off for coefficient 0)."""
         coeff = self.cfg.bounds_loss_coeff if self.cfg.net.distribution == "normal" else 0.0
         with self._autocast(), self.policy.recording_means() as means:
             out = self.loss(mb)
@@ -508,6 +521,9 @@ class AmpTrainer:
         if self.put_prior is not None:
             extra["loss_put_prior"] = self.cfg.put_prior_coeff * lift_prior_loss(
                 means[-1], mb.get(PUT_ACTION_KEY), mb.get(PUT_MASK_KEY))
+        if self.anchor is not None:
+            extra["loss_anchor"] = self.cfg.anchor_coeff * lift_prior_loss(
+                means[-1], mb.get(ANCHOR_ACTION_KEY), mb.get(ANCHOR_MASK_KEY))
         return out, extra
 
     def _optimise(self, loss: torch.Tensor, extra: dict[str, torch.Tensor], out: TensorDictBase,
@@ -663,6 +679,7 @@ class AmpTrainer:
             "collector": self.collector.state_dict(),
             "curriculum": {} if self.curriculum is None else self.curriculum.state_dict(),
             "best_eval": dict(self.best_eval or {}),
+            **({} if self.anchor is None else {"anchor": self.anchor.state_dict()}),
         }
 
     def load_state_dict(self, ckpt: dict[str, Any]) -> None:
@@ -692,6 +709,10 @@ class AmpTrainer:
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
             self._apply_curriculum()
+        if self.anchor is not None and "anchor" in ckpt:  # else: anchored at the resumed actor
+            self.anchor.load_state_dict(ckpt["anchor"])
+        elif self.anchor is not None:
+            self.anchor = ActionAnchor(self.policy, self.cfg.anchor_starts)
 
 
 __all__ = ["AmpTrainer", "NonFiniteError", "CHECKPOINT_FORMAT"]
