@@ -128,6 +128,7 @@ class AmpTrainer:
 
     KIND = "amp"  # checkpoint kind; subclasses (MAPPO) name their own
     curriculum: Optional[StartCurriculum] = None  # the start-mix curriculum, when the config enables it
+    anchor: Optional[ActionAnchor] = None  # the action anchor, when anchor_coeff > 0 (AMP only)
     # collect_ahead: the batch being collected in the background, its thread, the actor copy that
     # collects it, and whether a start-mix change waits for that collection to end
     _ahead: Optional[Future] = None
