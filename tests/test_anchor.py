@@ -69,3 +69,19 @@ def test_trainer_pulls_anchored_rows_and_keeps_the_anchor_across_a_resume(tmp_pa
         assert off.anchor is None and "ppo/loss_anchor" not in off.iteration()
     finally:
         off.close()
+
+
+def test_the_lift_priors_rows_are_never_anchored():
+    from coohoi_baselines.amp.trainer import PRIOR_MASK_KEY
+
+    env = dict(PRESETS["easy_aligned"], start_mix={"grip": 0.5, "holding": 0.5}, max_episode_steps=6)
+    tr = AmpTrainer(preset("tiny", env_kwargs=env, seed=3, anchor_coeff=1.0, anchor_starts="all", lift_prior_coeff=1.0),
+                    None)
+    try:
+        td = tr._rollout()[0]
+        prior, anchored = td.get(PRIOR_MASK_KEY).bool(), td.get(ANCHOR_MASK_KEY)
+        assert prior.any() and anchored.any()
+        assert torch.equal(anchored, ~prior)  # every grip-start step (t < 60) is the prior's, the rest anchored
+    finally:
+        tr.close()
+    assert anchor_codes("all") == tuple(range(len(START_TYPES)))

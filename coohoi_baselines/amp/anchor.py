@@ -5,7 +5,8 @@ Every continuation of a shipped checkpoint so far traded a learnt stage back wit
 and the grip and lost it too) while it practised another. The anchor keeps chosen start types
 (``AmpConfig.anchor_starts``, e.g. ``"holding"``) near what the policy did there when the run
 began: a loss ``anchor_coeff`` · Σ (μ_θ(s) − μ_anchor(s))², mean over those rows, beside PPO's,
-as the lift prior pulls grip rows towards the clip. The anchor is the actor (its observation
+as the lift prior pulls grip rows towards the clip. The lift prior's rows are where a run is meant
+to learn something new, so the trainer never anchors them. The anchor is the actor (its observation
 normaliser included) as it was when this run first built it, and it is saved with the
 checkpoint, so a resumed run keeps the same anchor.
 """
@@ -21,11 +22,12 @@ from coohoi_envs.config import START_TYPES
 
 
 def anchor_codes(starts: str) -> tuple[int, ...]:
-    """Start-type codes of ``starts``, START_TYPES names joined by '+' (e.g. "holding+lift")."""
-    names = [s for s in str(starts).split("+") if s]
+    """Start-type codes of ``starts``, START_TYPES names joined by '+' (e.g. "holding+lift"), or
+    "all" for every start type."""
+    names = list(START_TYPES) if starts == "all" else [s for s in str(starts).split("+") if s]
     unknown = [s for s in names if s not in START_TYPES]
     if not names or unknown:
-        raise ValueError(f"anchor_starts={starts!r}: give START_TYPES names joined by '+' (one of {START_TYPES})")
+        raise ValueError(f"anchor_starts={starts!r}: give 'all' or START_TYPES names joined by '+' (one of {START_TYPES})")
     return tuple(START_TYPES.index(s) for s in names)
 
 

@@ -89,8 +89,8 @@ class AmpConfig:
     put_prior_lookback: int = 2
     put_prior_radius: float = 0.2
     # the action anchor (amp/anchor.py): weight of the loss pulling the means of the rows whose start
-    # is one of anchor_starts (START_TYPES joined by '+') towards a frozen copy of the actor as the run
-    # began (its init or the checkpoint it first resumed); 0 switches it off
+    # is one of anchor_starts (START_TYPES joined by '+', or "all") towards a frozen copy of the actor as
+    # the run began (its init or the checkpoint it first resumed), except the lift prior's rows; 0: off
     anchor_coeff: float = 0.0
     anchor_starts: str = "holding"
     normalize_advantage: bool = True

@@ -338,6 +338,8 @@ class AmpTrainer:
 
         if self.anchor is not None:  # the frozen actor's means on the anchored start types' rows
             action, mask = self.anchor.targets(td.get((GROUP, "observation")), td.get((GROUP, "info", "start_type")))
+            if self.lift_prior is not None:  # where the prior teaches, the run is to learn: never anchored
+                mask = mask & ~td.get(PRIOR_MASK_KEY).bool()
             td.set(ANCHOR_ACTION_KEY, action)
             td.set(ANCHOR_MASK_KEY, mask)
 
