@@ -156,8 +156,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--mass", type=positive_float, default=5.0, help="box mass, kg")
     p.add_argument("--policy", default=DEFAULT_POLICY, metavar="NAME",
                    help=f"a shipped policy (coohoi_baselines.pretrained) or a policy file (default {DEFAULT_POLICY}: "
-                        "it carries the box to the target and sets it down in 78 %% of holding starts, and lifts it "
-                        "from the floor in 88 %% of grip starts); "
+                        "it carries the box to the target and sets it down in 81 %% of holding starts, and lifts it "
+                        "from the floor in 98 %% of grip starts); "
                         "'none': the scripted controller")
     p.add_argument("--start", default="holding", choices=tuple(t for t in START_TYPES if t != "reference"),
                    help="with --policy: how the episode starts (default holding: box in the hands)")
