@@ -85,3 +85,10 @@ def test_the_lift_priors_rows_are_never_anchored():
     finally:
         tr.close()
     assert anchor_codes("all") == tuple(range(len(START_TYPES)))
+
+
+def test_mappo_refuses_the_anchor():
+    from coohoi_baselines.mappo.config import preset as mappo_preset
+
+    with pytest.raises(ValueError, match="anchor_coeff"):
+        mappo_preset("tiny", anchor_coeff=1.0)

@@ -39,6 +39,8 @@ class MappoConfig(AmpConfig):
             raise ValueError(f"num_agents must be a positive int, got {self.num_agents!r}")
         if self.critic_input not in ("obs+state", "state"):
             raise ValueError(f"critic_input={self.critic_input!r}; choose 'obs+state' or 'state'")
+        if self.anchor_coeff != 0:  # the MAPPO trainer builds no anchor (amp/anchor.py)
+            raise ValueError(f"anchor_coeff={self.anchor_coeff!r}: the action anchor is AMP-only; leave it at 0 for MAPPO")
 
     @property
     def frames_per_iteration(self) -> int:
