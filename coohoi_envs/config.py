@@ -334,6 +334,16 @@ def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
     return scale
 
 
+def start_types_of(value: Any, field: str) -> tuple[str, ...]:
+    """The START_TYPES names ``value`` gives, one or several different ones joined by ``+``; a
+    ValueError naming ``field`` otherwise."""
+    parts = tuple(p.strip() for p in str(value).split("+"))
+    if not parts or any(p not in START_TYPES for p in parts) or len(set(parts)) != len(parts):
+        raise ValueError(f"{field}={value!r}: one of {START_TYPES}, or several different ones joined "
+                         "by '+', e.g. default+grip+holding")
+    return parts
+
+
 def check_start_mix(mix: Any) -> dict[str, float]:
     """Validate a start mix ``{start type: probability}`` (START_TYPES names, probabilities >= 0
     summing to 1); returns it as a plain dict of floats."""

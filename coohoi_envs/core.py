@@ -341,7 +341,7 @@ class CarryCore:
         res.truncated |= failed
         res.reason[failed] = REASONS.index("physics")
         res.terminated &= ~failed
-        was_reached = self.stages.flags[:, _REACHED].copy()
+        was_reached = self.stages.flags[:, _REACHED].copy() if self.A == 1 else None
         stage_metrics.update(self.stages, self._stage_limits, res.terminated & (res.reason == REASONS.index("fall")),
                              res.stand_distance, res.root_speed, res.grip_distance, res.bottom, res.distance,
                              res.success)

@@ -18,16 +18,13 @@ from typing import Any, Mapping
 
 import torch
 
-from coohoi_envs.config import START_TYPES
+from coohoi_envs.config import START_TYPES, start_types_of
 
 
 def anchor_codes(starts: str) -> tuple[int, ...]:
     """Start-type codes of ``starts``, START_TYPES names joined by '+' (e.g. "holding+lift"), or
     "all" for every start type."""
-    names = list(START_TYPES) if starts == "all" else [s for s in str(starts).split("+") if s]
-    unknown = [s for s in names if s not in START_TYPES]
-    if not names or unknown:
-        raise ValueError(f"anchor_starts={starts!r}: give 'all' or START_TYPES names joined by '+' (one of {START_TYPES})")
+    names = START_TYPES if starts == "all" else start_types_of(starts, "anchor_starts")
     return tuple(START_TYPES.index(s) for s in names)
 
 

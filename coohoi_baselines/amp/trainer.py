@@ -169,10 +169,10 @@ class AmpTrainer:
             self._apply_curriculum()
         self.iteration_count, self.frames = 0, 0
         self.logger: Optional[RunLogger] = None
-        # the anchor is the actor as built (init) or resumed; a checkpoint that has one restores it
-        self.anchor = ActionAnchor(self.policy, cfg.anchor_starts) if cfg.anchor_coeff > 0 else None
-        if resuming:
+        if resuming:  # builds the anchor (anchor_coeff > 0): the checkpoint's own, else the resumed actor
             self.load_state_dict(load_checkpoint(ckpt, map_location=self.device))
+        elif cfg.anchor_coeff > 0:  # the actor as built: its init's, or fresh
+            self.anchor = ActionAnchor(self.policy, cfg.anchor_starts)
         elif ckpt is not None and ckpt.exists():
             raise FileExistsError(f"{ckpt} exists: pass resume=True (--resume) to continue, or pick a new --out")
         self._set_exploration_sigma()
@@ -712,10 +712,10 @@ class AmpTrainer:
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
             self._apply_curriculum()
-        if self.anchor is not None and "anchor" in ckpt:  # else: anchored at the resumed actor
-            self.anchor.load_state_dict(ckpt["anchor"])
-        elif self.anchor is not None:
+        if self.cfg.anchor_coeff > 0:  # the run's first actor if the checkpoint kept it, else the resumed one
             self.anchor = ActionAnchor(self.policy, self.cfg.anchor_starts)
+            if "anchor" in ckpt:
+                self.anchor.load_state_dict(ckpt["anchor"])
 
 
 __all__ = ["AmpTrainer", "NonFiniteError", "CHECKPOINT_FORMAT"]

@@ -22,7 +22,7 @@ from typing import Any, Callable, Optional, Sequence
 
 import torch
 
-from coohoi_envs.config import START_TYPES, evaluation_kwargs
+from coohoi_envs.config import evaluation_kwargs, start_types_of
 from coohoi_envs.terms.stage_metrics import STAGES
 
 from .envs import make_env
@@ -41,11 +41,7 @@ SETTING_DEFAULTS = {"eval_rank": list(DEFAULT_RANK), "eval_score": "order"}
 
 def eval_starts(start: str) -> tuple[str, ...]:
     """The start types an ``eval_start`` names: one, or several joined by ``+``."""
-    parts = tuple(p.strip() for p in str(start).split("+"))
-    if not parts or any(p not in START_TYPES for p in parts) or len(set(parts)) != len(parts):
-        raise ValueError(f"eval_start={start!r}: one of {START_TYPES}, or several different ones joined "
-                         "by '+', e.g. default+grip+holding")
-    return parts
+    return start_types_of(start, "eval_start")
 
 
 def stage_of(entry: str) -> str:
