@@ -15,7 +15,7 @@ from coohoi_envs.humanoid import HAND_INDEX
 from coohoi_envs.motions import DEFAULT_MOTION_SET, MotionLibrary
 from coohoi_envs.rotations import yaw_of
 from coohoi_envs.scripted.start_stability import start_stability
-from coohoi_envs.starts.builders import (bottom_height, grip_frame, lift_frames, pre_grasp_frame, reach_frames,
+from coohoi_envs.starts.builders import (bottom_height, clip_frame_at_box, grip_frame, lift_frames, pre_grasp_frame, reach_frames,
                                           reach_in_frames)
 
 CODE = {name: i for i, name in enumerate(START_TYPES)}
@@ -190,8 +190,12 @@ def test_grip_start_squeezes_the_resting_box_at_the_clip_size_and_stands():
     np.testing.assert_allclose(bottom_height(core), 0.0, atol=1e-6)  # resting
     clearance = core._hand_clearance(np.arange(core.B))
     assert np.all(clearance < -0.009) and np.all(clearance > -0.03)  # squeezed in, as the clip is
-    root, _, _, _, stand = _geometry(core)
+    root, yaw, _, _, stand = _geometry(core)
     assert np.all(np.linalg.norm(root - stand, axis=1) < 0.31)
+    # the root stands where the clip's does, clip_frame_at_box's distance behind the face: the stand
+    # point is stand_offset behind it, so root → stand point along the heading is their difference
+    behind = clip_frame_at_box(lib, [g])[3][0]
+    np.testing.assert_allclose(np.einsum("bi,bi->b", stand - root, _unit(yaw)), behind - core.cfg.stand_offset, atol=1e-6)
     st = start_stability("grip", worlds=32, seconds=1.0, seed=0)
     assert st["up"] >= 0.9 and st["lifted_at_start"] == 0.0, st
     with pytest.raises(ValueError, match="grip starts need a single agent"):

@@ -113,6 +113,19 @@ def _pick_up_frames(library) -> dict:
             "grip": int(sl.start + grip), "top": int(sl.start + top)}
 
 
+def clip_frame_at_box(library, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Global pick-up clip ``frames`` (k,) relative to the clip's box, in the heading frame of the
+    humanoid, which faces it: (k,) root yaw, (k, 3) box centre → root, (k, 2, 3) box centre → hands
+    (HAND_INDEX order) and (k,) the root's distance behind the box's near face, m."""
+    g = np.asarray(frames, dtype=np.int64)
+    clip_half = 0.5 * library.object_size[_cached_frames(library)["clip"]]
+    yaw0 = yaw_of(library.qpos[g, 3:7])
+    to_local = quat_from_yaw(-yaw0)
+    root_rel = quat_rotate(to_local, library.qpos[g, :3] - library.object_pos[g])
+    hands_rel = quat_rotate(to_local[:, None], library.body_pos[g][:, list(HAND_INDEX)] - library.object_pos[g][:, None])
+    return yaw0, root_rel, hands_rel, -root_rel[:, 0] - clip_half[0]
+
+
 def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray,
                       squeeze: bool = False, frames: Optional[np.ndarray] = None) -> Start:
     """Humanoids of ``rows`` in the pre-grasp pose at their drawn handle, facing it; box at rest.
@@ -134,14 +147,8 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
         g = np.asarray(frames, dtype=np.int64)
     else:
         raise ValueError("stand_point_start: frames need squeeze=True (the box at the clip's size)")
-    c = _cached_frames(library)["clip"]
-    clip_half = 0.5 * library.object_size[c]
-    # each row's clip frame relative to its box: heading frame of the humanoid, which faces the box
-    yaw0 = yaw_of(library.qpos[g, 3:7])
-    to_local = quat_from_yaw(-yaw0)
-    root_rel = quat_rotate(to_local, library.qpos[g, :3] - library.object_pos[g])  # box centre → root
-    hands_rel = quat_rotate(to_local[:, None], library.body_pos[g][:, list(HAND_INDEX)] - library.object_pos[g][:, None])
-    face_dist = -root_rel[:, 0] - clip_half[0]  # root behind the box's near face
+    clip_half = 0.5 * library.object_size[_cached_frames(library)["clip"]]
+    yaw0, root_rel, hands_rel, face_dist = clip_frame_at_box(library, g)
 
     h_half = np.stack([x.half_extents for x in asset.handles])[d.handle[w, 0]]  # along the handle frame's axes
     reach = np.abs(hands_rel[..., 1]).min(axis=1) - hand_radius() - HAND_CLEARANCE
@@ -338,4 +345,4 @@ def bottom_height(core) -> np.ndarray:
 
 
 __all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
-           "clips_tagged", "draw_faces", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
+           "clip_frame_at_box", "clips_tagged", "draw_faces", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
