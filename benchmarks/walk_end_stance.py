@@ -11,7 +11,7 @@ the held point):
 2. a policy's walks from default starts (deterministic actions, ``--worlds`` worlds, one episode
    each, the policy's own env config; ``--env-set`` changes fields of it, e.g.
    ``stand_offset=0.35``): at the step "reached" first holds, the root's distance behind the face
-   (from the core's walk-end buffer), its height and the farther hand's distance from its grip
+   and beside the line, its heading off the handle's (from the core's walk-end buffer), its height and the farther hand's distance from its grip
    point, then over the rest of the episode the closest that hand gets, and the shares that grip
    and lift (SPEC §6) or fall after reaching.
 
@@ -34,6 +34,7 @@ from coohoi_baselines.amp.config import parse_assignments  # noqa: E402
 from coohoi_envs.config import CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.motions import library_of  # noqa: E402
+from coohoi_envs.rotations import yaw_of  # noqa: E402
 from coohoi_envs.starts.builders import clip_frame_at_box, grip_frame, pre_grasp_frame, reach_frames  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
     res = core.compute(rewards=False)
     col = {s: STAGES.index(s) for s in ("fell", "reached", "gripped", "lifted")}
     reached_at = np.full(W, -1)
-    at_reach = {"behind": np.full(W, np.nan), "height": np.full(W, np.nan), "hand": np.full(W, np.nan)}
+    at_reach = {k: np.full(W, np.nan) for k in ("behind", "lateral", "yaw", "height", "hand")}
     closest = np.full(W, np.inf)
     after = {s: np.zeros(W, bool) for s in ("gripped", "lifted", "fell")}
     done = np.zeros(W, bool)
@@ -94,7 +95,9 @@ def main(argv=None) -> int:
         slot[rose] = (added + np.arange(rose.sum())) % core.walk_ends.capacity
         new = rose & ~done & (reached_at < 0)
         if new.any():
-            at_reach["behind"][new] = -core.walk_ends.qpos[slot[new], 0]
+            q = core.walk_ends.qpos[slot[new]]
+            at_reach["behind"][new], at_reach["lateral"][new] = -q[:, 0], q[:, 1]
+            at_reach["yaw"][new] = np.degrees(yaw_of(q[:, 3:7]))  # 0: facing the handle
             at_reach["height"][new] = core._xpos[new, root, 2]
             at_reach["hand"][new] = res.grip_distance[new, 0]
             reached_at[new] = t
@@ -110,6 +113,8 @@ def main(argv=None) -> int:
     if r.any():
         q = lambda x: "median %.3f (10-90 %%: %.3f-%.3f)" % (np.median(x), *np.percentile(x, [10, 90]))  # noqa: E731
         print(f"  at reaching: root behind the face {q(at_reach['behind'][r])} m")
+        print(f"               root beside the line through the held point {q(at_reach['lateral'][r])} m")
+        print(f"               heading off the handle's {q(at_reach['yaw'][r])} degrees")
         print(f"               root height {q(at_reach['height'][r])} m")
         print(f"               farther hand to its grip point {q(at_reach['hand'][r])} m")
         print(f"  after: closest that hand gets {q(closest[r])} m; "

@@ -144,6 +144,26 @@ def test_forward_phase_searches_from_the_grip_frame_on_once_the_hands_hold_the_g
         LiftPrior(fwd.table, 1.0, 60, fwd.features, grip_index=fwd.table.shape[0])
 
 
+def test_staged_phase_keeps_open_hands_in_the_reach_in():
+    """lift_prior_phase="staged": "forward" for gripping rows; a row whose hands are open searches
+    only up to the grip frame, so a crouch with the arms up (a walk's end) that matches a lift frame
+    best is sent to the reach-in, not the lift (session 32: the lift's top in most walk ends)."""
+    fwd = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", lookahead=2, phase="forward")
+    staged = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", lookahead=2, phase="staged")
+    g, last = staged.grip_index, staged.table.shape[0] - 1
+    amp = torch.zeros(4, 105)
+    amp[:, AMP_JOINT_FEATURES] = staged.features[[g - 15, last, last, g + 5]]
+    t = torch.zeros(4)
+    gripping = torch.tensor([False, False, True, True])
+    d = torch.cdist(staged.features[[last]], staged.features[: g + 1])
+    assert fwd.frames(t, amp, gripping).tolist() == [g - 13, last, last, g + 7]
+    # open hands on the lift's top: the nearest reach-in frame (at most the grip frame), + lookahead
+    assert staged.frames(t, amp, gripping).tolist() == [g - 13, int(d.argmin()) + 2, last, g + 7]
+    assert int(d.argmin()) <= g
+    with pytest.raises(ValueError, match="'staged' lift prior phase needs the rows' gripping flags"):
+        staged.frames(t, amp)
+
+
 def test_grip_or_reached_rows_add_walks_from_the_stand_point_until_the_lift():
     from coohoi_envs.terms.stage_metrics import STAGES
 
@@ -181,8 +201,9 @@ def test_envs_report_the_farther_hands_grip_distance():
     env.close(), far.close(), tenv.close()
 
 
-def test_trainer_runs_the_forward_prior_over_grip_and_reached_rows():
-    m, share = _one_iteration_cfg(dict(lift_prior_coeff=1.0, lift_prior_from="reach", lift_prior_phase="forward",
+@pytest.mark.parametrize("phase", ["forward", "staged"])
+def test_trainer_runs_the_gripping_phases_over_grip_and_reached_rows(phase):
+    m, share = _one_iteration_cfg(dict(lift_prior_coeff=1.0, lift_prior_from="reach", lift_prior_phase=phase,
                                        lift_prior_rows="grip_or_reached"))
     assert share == 1.0 and np.isfinite(m["ppo/loss_lift_prior"]) and m["ppo/loss_lift_prior"] > 0
 

@@ -68,7 +68,8 @@ class AmpConfig:
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
     # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
     # "state" the one nearest the current joint pose + lift_prior_lookahead, "forward" the same but
-    # from the grip frame on once the hands hold the grip, "time" ⌊t · speed⌋
+    # from the grip frame on once the hands hold the grip, "staged" "forward" with open hands kept
+    # to the reach-in (up to the grip frame), "time" ⌊t · speed⌋
     lift_prior_coeff: float = 0.0
     lift_prior_phase: str = "state"
     lift_prior_lookahead: int = 4

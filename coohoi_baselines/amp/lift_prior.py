@@ -24,6 +24,11 @@ Which frame k, by ``phase`` (``PHASES``):
   the grip frame on. With a table from the reach-in (``start="reach"``) the "state" rule sends a
   crouched pose early in the lift back to the crouch's own frames (session 29: grip starts lifted
   18 % with it, 99 % with the lift's own table); this rule keeps both halves.
+- ``"staged"``: "forward", and a row whose hands do not hold the grip searches only the frames up
+  to the grip frame (the reach-in). Under "forward" a walk's end (crouched, arms forward, hands
+  open) is nearest to the lift's top, so the prior taught the walk's end to hold an absent box up
+  rather than reach for it (session 32: 0.28 m off the grip, the frame chosen was the table's
+  last in most rows; ``benchmarks/walk_end_stance.py``).
 - ``"time"``: frame ⌊t · speed⌋. Not a function of the state: at t = 0 the target is the start
   pose itself, so a deterministic policy that fits it stays there (measured: lifted 0 %).
 
@@ -150,18 +155,32 @@ def _state_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: 
     return _frame_distances(prior, amp_frame).argmin(-1).reshape(t.shape) + prior.lookahead
 
 
-def _forward_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
+def _nearest_by_grip(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags,
+                     open_hands_reach: bool) -> torch.Tensor:
+    """The nearest frame + lookahead; gripping rows search from the grip frame on and, with
+    ``open_hands_reach``, the other rows only up to it."""
     if gripping is None:
-        raise ValueError("the 'forward' lift prior phase needs the rows' gripping flags")
+        raise ValueError(f"the {prior.phase!r} lift prior phase needs the rows' gripping flags")
     d = _frame_distances(prior, amp_frame)
-    before_grip = torch.arange(d.shape[-1], device=d.device) < prior.grip_index
-    d = d.masked_fill(gripping.reshape(-1, 1).bool() & before_grip, float("inf"))
+    index = torch.arange(d.shape[-1], device=d.device)
+    held = gripping.reshape(-1, 1).bool()
+    d = d.masked_fill(held & (index < prior.grip_index), float("inf"))
+    if open_hands_reach:
+        d = d.masked_fill(~held & (index > prior.grip_index), float("inf"))
     return d.argmin(-1).reshape(t.shape) + prior.lookahead
+
+
+def _forward_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
+    return _nearest_by_grip(prior, t, amp_frame, gripping, open_hands_reach=False)
+
+
+def _staged_phase(prior: LiftPrior, t: torch.Tensor, amp_frame: Flags, gripping: Flags) -> torch.Tensor:
+    return _nearest_by_grip(prior, t, amp_frame, gripping, open_hands_reach=True)
 
 
 # how a row picks its clip frame: name → (prior, episode steps, AMP frames, gripping flags) → frame indices
 PHASES: dict[str, Callable[[LiftPrior, torch.Tensor, Flags, Flags], torch.Tensor]] = {
-    "time": _time_phase, "state": _state_phase, "forward": _forward_phase}
+    "time": _time_phase, "state": _state_phase, "forward": _forward_phase, "staged": _staged_phase}
 
 
 def _grip_start_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
