@@ -153,6 +153,11 @@ class CarryConfig:
     # 19: with SPEC's terms alone the 2-hour policy set the box down where it stood 1.5 s into every
     # holding and lift start (standing by the box with the hands on it still pays 0.3 of r_G's 0.42)
     drop_termination: bool = False
+    # a training option, not SPEC §6: end the episode (reason "lean") when, before any grip in it and
+    # with the box on the floor and the hands off their grip points, the pelvis, torso or head
+    # presses into the object. Session 32: 77 % of carry_put v7's walks "reached" the stand point
+    # resting on the box (SPEC's fall counts floor contacts only), from where no hand reaches a grip
+    lean_termination: bool = False
     observe_mass: bool = False
     # the paper's ablations (§4.3): no stand point (the walk reward leads to the nearest face and the
     # stand-point observation is 0), no dynamics observation (handle features describe the whole
@@ -231,7 +236,7 @@ class CarryConfig:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         for name in ("observe_mass", "use_stand_point", "whole_object_obs", "face_backward", "face_done_near",
-                     "shared_reward", "drop_termination"):
+                     "shared_reward", "drop_termination", "lean_termination"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("lift_height", "held_sharpness"):
@@ -317,7 +322,7 @@ def check_holding_target_scale(scale: Any) -> float:
 
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
-TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
+TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
                                            "grip_phase": (1.0, 1.0), "walk_end_capacity": 1024}
 
 

@@ -32,6 +32,7 @@ from .step_result import REASONS, TERM_NAMES, StepResult  # noqa: F401  (re-expo
 
 _LIFTED = stage_metrics.STAGES.index("lifted")
 _REACHED = stage_metrics.STAGES.index("reached")
+_GRIPPED = stage_metrics.STAGES.index("gripped")
 
 START_RETRIES = 3  # redraws of a start rejected for penetration before it becomes a default start
 MAX_START_PENETRATION = 0.01  # m, non-grip humanoid bodies into the object at a reference start
@@ -351,7 +352,19 @@ class CarryCore:
                 record_walk_ends(self, np.flatnonzero(ended))
         if self.cfg.drop_termination:
             self._end_drops(res, failed)
+        if self.cfg.lean_termination:
+            self._end_leans(res, failed)
         return res
+
+    def _end_leans(self, res: StepResult, failed: np.ndarray) -> None:
+        """``lean_termination``: end the episodes whose humanoid rests its pelvis, torso or head on the
+        object before gripping it (after the grace steps, as falls)."""
+        lean = terminations.leaning(self._sensor[:, self.idx.lean_contact], self.stages.flags[:, _GRIPPED],
+                                    res.grip_distance, res.bottom, self._stage_limits.grip_radius,
+                                    self.cfg.lift_threshold)
+        lean &= ~res.terminated & ~failed & (self.steps >= self.cfg.termination_grace_steps)
+        res.terminated |= lean
+        res.reason[lean] = REASONS.index("lean")
 
     def _end_drops(self, res: StepResult, failed: np.ndarray) -> None:
         """``drop_termination``: end the episodes whose object, lifted for SPEC §6's second, is

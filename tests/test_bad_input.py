@@ -24,6 +24,7 @@ from coohoi_envs.scene import PhysicsConfig
         ({"num_agents": 7}, "num_agents"),
         ({"no_such_field": 1}, "no_such_field"),
         ({"drop_termination": "yes"}, "drop_termination"),
+        ({"lean_termination": 1}, "lean_termination"),
         ({"fault_object_speed": -1.0}, "fault_object_speed"),
     ],
 )

@@ -196,3 +196,37 @@ def test_single_env_info_has_stages_and_start_type():
     _, _, _, _, info = env.step(env.action_space.sample())
     assert set(stage_metrics.INFO_KEYS) <= set(info)
     env.close()
+
+
+def test_leaning_is_a_body_pressed_into_the_resting_box_before_any_grip():
+    from coohoi_envs.terms.terminations import leaning
+
+    gap = np.array([[[-0.002, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[-0.002, 0.0, 0.0]], [[-0.002, 0.0, 0.0]],
+                    [[-0.002, 0.0, 0.0]]])  # (B, A=1, 3): pelvis, torso, head
+    gripped = np.array([False, False, True, False, False])
+    hand = np.array([[0.3], [0.3], [0.3], [0.05], [0.3]])  # farther hand to its grip point
+    bottom = np.array([0.0, 0.0, 0.0, 0.0, 0.2])
+    # pressed and nothing else; not pressed; gripped earlier; hands at the grip; box lifted
+    assert leaning(gap, gripped, hand, bottom).tolist() == [True, False, False, False, False]
+    two = np.concatenate([np.zeros((1, 1, 3)), gap[:1]], axis=1)  # one of two agents leans
+    assert leaning(two, np.array([False]), np.array([[0.3, 0.3]]), np.array([0.0])).tolist() == [True]
+
+
+@pytest.mark.parametrize("lean_termination", [True, False])
+def test_lean_termination_ends_a_humanoid_resting_on_the_box(lean_termination):
+    """Two stand-point starts (pre-grasp crouch, hands open beside the faces); world 0's humanoid is
+    moved 0.44 m on, its pelvis into the box: with ``lean_termination`` that episode ends as "lean"
+    at its first step (no grace steps here: the contact pushes it out within two), world 1's goes on."""
+    core = CarryCore(CarryConfig(start_mix={"stand_point": 1.0}, layout="aligned", handle="facing", size_scale=(1.0, 1.0),
+                                 mass=(10.0, 10.0), termination_grace_steps=0, lean_termination=lean_termination),
+                     num_worlds=2, seed=0)
+    core.reset()
+    ix = core.idx
+    r = ix.root_qpos[0]
+    yaw = np.arctan2(*(core._xpos[0, ix.object_body, :2] - core._qpos[0, r:r + 2])[::-1])
+    core._qpos[0, r:r + 2] += 0.44 * np.array([np.cos(yaw), np.sin(yaw)])
+    core.batch.forward()
+    assert core._sensor[0, ix.lean_contact[0]].min() < -0.01 and core._sensor[1, ix.lean_contact[0]].min() == 0.0
+    res = core.step(_hold_pose(core))
+    assert [REASONS[c] for c in res.reason] == ["lean" if lean_termination else "", ""]
+    assert res.terminated.tolist() == [lean_termination, False]

@@ -13,7 +13,7 @@ so code written against one runs on the other (SPEC §9)::
     ("humanoid", "info", k)      (B, N) float32 for k in coop_common.INFO_KEYS, amp_obs (B, N, 105)
 
 ``termination_reason`` in the info is the code into ``core.REASONS`` (0 none, 1 fall, 2 kick,
-3 physics, 4 drop), as the wrapper gives it. Worlds are reset only where ``"_reset"`` says so
+3 physics, 4 drop, 5 lean), as the wrapper gives it. Worlds are reset only where ``"_reset"`` says so
 (``core.reset(ids)``); ``num_agents=1, object="box"`` is the single-agent task for AMP collection.
 On few cores, collect with ``torch.set_num_threads(1)``: torch's threads otherwise compete with
 the physics threads (docs/benchmarks.md, "Cooperative env throughput").

@@ -26,6 +26,17 @@ def dropped(was_lifted: np.ndarray, is_lifted: np.ndarray, object_pos: np.ndarra
             & ~near(object_pos, target_pos, radius))
 
 
+def leaning(object_gaps: np.ndarray, gripped: np.ndarray, grip_distance: np.ndarray, bottom: np.ndarray,
+            grip_radius: float = 0.1, lift_threshold: float = 0.05, depth: float = 1e-4) -> np.ndarray:
+    """(B,) A humanoid resting on the object instead of gripping it: some body of ``object_gaps``
+    (B, A, k: the object distance sensors, min(signed distance, 0)) pressed deeper than ``depth``
+    into it, while the episode has not gripped (``gripped`` (B,)), that agent's farther hand is off
+    its grip point (``grip_distance`` (B, A) > ``grip_radius``) and the object rests (``bottom`` (B,)
+    below ``lift_threshold``)."""
+    pressed = np.any(object_gaps < -depth, axis=-1) & (grip_distance > grip_radius)
+    return np.any(pressed, axis=-1) & ~np.asarray(gripped, bool) & (np.asarray(bottom) < lift_threshold)
+
+
 def distance_to_target(object_pos: np.ndarray, target_pos: np.ndarray) -> np.ndarray:
     """3-D distance of the object centre from its target centre, metres."""
     return np.linalg.norm(object_pos - target_pos, axis=-1)
