@@ -37,7 +37,7 @@ from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.motions import library_of  # noqa: E402
 from coohoi_envs.humanoid import BODY_NAMES  # noqa: E402
 from coohoi_envs.rotations import yaw_of  # noqa: E402
-from coohoi_envs.scene import GRIP_BODIES  # noqa: E402
+from coohoi_envs.scene import GRIP_BODIES, LEAN_BODIES  # noqa: E402
 from coohoi_envs.starts.builders import clip_frame_at_box, grip_frame, pre_grasp_frame, reach_frames  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
@@ -134,6 +134,8 @@ def main(argv=None) -> int:
         touching = at_reach["body_gap"][r] < TOUCH
         print(f"               a body other than the hands and forearms pressed into the object: "
               f"{100 * touching.mean():.1f} % (leaning on it), deepest median {1000 * np.median(at_reach['body_gap'][r]):.1f} mm")
+        lean = pressed[r][:, [body_names.index(b) for b in LEAN_BODIES]].any(axis=1)
+        print(f"               the pelvis, torso or head (lean_termination's bodies): {100 * lean.mean():.1f} %")
         share = pressed[r].mean(axis=0)
         print("               which: " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in sorted(zip(body_names, share), key=lambda x: -x[1]) if s > 0))
         print(f"  after: closest that hand gets {q(closest[r])} m; "
