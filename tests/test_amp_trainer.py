@@ -43,6 +43,8 @@ def test_cli_tiny_run_writes_logs_and_checkpoint(tmp_path):
     # 6-step episodes from default starts: every episode of an iteration (4 worlds x 8 steps) is a default start
     assert all(float(r["episodes/ended_default"]) > 0 and r["stages/reference/fell"] == "nan" for r in rows)
     assert all(float(r["stages/all/lifted"]) == 0.0 for r in rows)  # nothing lifts a box in 0.2 s
+    # no lean_termination in this env: no episode ends as a lean (a rate where episodes ended)
+    assert all(float(r["episodes/lean_rate"]) == 0.0 for r in rows)
     assert any(p.name.startswith("events.out.tfevents") for p in (out / "tb").iterdir())
     ckpt = torch.load(out / "checkpoint.pt", weights_only=True)  # plain data only
     assert ckpt["kind"] == "amp" and ckpt["iteration"] == 3 and ckpt["frames"] == 96

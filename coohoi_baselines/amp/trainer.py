@@ -26,6 +26,7 @@ from torchrl.objectives.value import GAE
 from coohoi_envs.config import START_TYPES, evaluation_kwargs
 from coohoi_envs.faces.coop_common import TERM_KEYS
 from coohoi_envs.cpus import usable_cpu_count
+from coohoi_envs.step_result import REASONS
 from coohoi_envs.terms.stage_metrics import INFO_KEYS as STAGE_KEYS
 from coohoi_envs.terms.stage_metrics import STAGES, StageLimits
 from coohoi_envs.humanoid import NUM_DOF
@@ -580,7 +581,9 @@ class AmpTrainer:
         reason = td.get(INFO + ("termination_reason",))[..., 0]
         dist = td.get(INFO + ("distance_to_target",))[..., 0]
         m["episodes/success_rate"] = float(success[done].float().mean()) if ended else math.nan
-        m["episodes/fall_rate"] = float((reason[done] == 1).float().mean()) if ended else math.nan
+        m["episodes/fall_rate"] = float((reason[done] == REASONS.index("fall")).float().mean()) if ended else math.nan
+        # the training option lean_termination's ends (CarryConfig): resting on the box before a grip
+        m["episodes/lean_rate"] = float((reason[done] == REASONS.index("lean")).float().mean()) if ended else math.nan
         m["episodes/final_distance"] = float(dist[done].mean()) if ended else math.nan
         m.update(stage_metrics_of(td, done))
         m["time/fps"] = self.cfg.frames_per_iteration / dt
