@@ -346,14 +346,14 @@ class CarryCore:
         stage_metrics.update(self.stages, self._stage_limits, res.terminated & (res.reason == REASONS.index("fall")),
                              res.stand_distance, res.root_speed, res.grip_distance, res.bottom, res.distance,
                              res.success)
+        if self.cfg.lean_termination:  # before the walk ends are kept: a lean is no walk end to replay
+            self._end_leans(res, failed)
         if self.A == 1:  # a walk's end: kept for walk_end starts
             ended = self.stages.flags[:, _REACHED] & ~was_reached & self._walks[self.start_type] & ~res.terminated
             if ended.any():
                 record_walk_ends(self, np.flatnonzero(ended))
         if self.cfg.drop_termination:
             self._end_drops(res, failed)
-        if self.cfg.lean_termination:
-            self._end_leans(res, failed)
         return res
 
     def _end_leans(self, res: StepResult, failed: np.ndarray) -> None:
