@@ -11,10 +11,11 @@ the held point):
 2. a policy's walks from default starts (deterministic actions, ``--worlds`` worlds, one episode
    each, the policy's own env config; ``--env-set`` changes fields of it, e.g.
    ``stand_offset=0.35``): at the step "reached" first holds, the root's distance behind the face
-   and beside the line, its heading off the handle's (from the core's walk-end buffer), its height and the farther hand's distance from its grip
-   point and whether a body other than the hands and forearms touches the box (the humanoid leaning
-   on it: SPEC §6's fall counts floor contacts only), then over the rest of the episode the closest that hand gets, and the shares that grip
-   and lift (SPEC §6) or fall after reaching.
+   and beside the line and its heading off the handle's (from the core's walk-end buffer), its
+   height, the farther hand's distance from its grip point, and which bodies other than the hands
+   and forearms press into the box (the humanoid leaning on it: SPEC §6's fall counts floor
+   contacts only); then over the rest of the episode the closest that hand gets, and the shares
+   that grip and lift (SPEC §6) or fall after reaching.
 
     python benchmarks/walk_end_stance.py [--policy carry_put] [--worlds 128] [--seed 7] [--env-set stand_offset=0.35]
 """
@@ -35,16 +36,12 @@ from coohoi_baselines.amp.config import parse_assignments  # noqa: E402
 from coohoi_envs.config import CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.motions import library_of  # noqa: E402
-from coohoi_envs.humanoid import BODY_NAMES  # noqa: E402
 from coohoi_envs.rotations import yaw_of  # noqa: E402
-from coohoi_envs.scene import GRIP_BODIES, LEAN_BODIES  # noqa: E402
+from coohoi_envs.scene import LEAN_BODIES, OBJECT_CONTACT_BODIES  # noqa: E402
 from coohoi_envs.starts.builders import clip_frame_at_box, grip_frame, pre_grasp_frame, reach_frames  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
+from coohoi_envs.terms.terminations import LEAN_DEPTH  # noqa: E402
 
-
-# the object distance sensors read min(signed distance, cutoff 0): 0 clear of it (or just touching),
-# below 0 pressed into it, as a body resting its weight on a soft contact is
-TOUCH = -1e-4
 
 
 def clip_stance(motion_set: str) -> dict[str, float]:
@@ -84,9 +81,7 @@ def main(argv=None) -> int:
     col = {s: STAGES.index(s) for s in ("fell", "reached", "gripped", "lifted")}
     reached_at = np.full(W, -1)
     at_reach = {k: np.full(W, np.nan) for k in ("behind", "lateral", "yaw", "height", "hand", "body_gap")}
-    # the object's distance sensors of the bodies that are not the hands and forearms (scene.GRIP_BODIES)
-    gaps = lambda worlds: core._sensor[worlds][:, core.idx.object_contact[0]]  # noqa: E731
-    body_names = [b for b in BODY_NAMES if b not in GRIP_BODIES]  # the sensors' order (scene.py)
+    body_names = OBJECT_CONTACT_BODIES  # every body but the hands and forearms, in the sensors' order
     pressed = np.zeros((W, len(body_names)), bool)
     closest = np.full(W, np.inf)
     after = {s: np.zeros(W, bool) for s in ("gripped", "lifted", "fell")}
@@ -112,8 +107,9 @@ def main(argv=None) -> int:
             at_reach["yaw"][new] = np.degrees(yaw_of(q[:, 3:7]))  # 0: facing the handle
             at_reach["height"][new] = core._xpos[new, root, 2]
             at_reach["hand"][new] = res.grip_distance[new, 0]
-            at_reach["body_gap"][new] = gaps(new).min(axis=1)
-            pressed[new] = gaps(new) < TOUCH
+            gaps = core._sensor[new][:, core.idx.object_contact[0]]  # the object distance sensors
+            at_reach["body_gap"][new] = gaps.min(axis=1)
+            pressed[new] = gaps < -LEAN_DEPTH
             reached_at[new] = t
         live = ~done & (reached_at >= 0)
         closest[live] = np.minimum(closest[live], res.grip_distance[live, 0])
@@ -131,10 +127,10 @@ def main(argv=None) -> int:
         print(f"               heading off the handle's {q(at_reach['yaw'][r])} degrees")
         print(f"               root height {q(at_reach['height'][r])} m")
         print(f"               farther hand to its grip point {q(at_reach['hand'][r])} m")
-        touching = at_reach["body_gap"][r] < TOUCH
+        touching = pressed[r].any(axis=1)
         print(f"               a body other than the hands and forearms pressed into the object: "
               f"{100 * touching.mean():.1f} % (leaning on it), deepest median {1000 * np.median(at_reach['body_gap'][r]):.1f} mm")
-        lean = pressed[r][:, [body_names.index(b) for b in LEAN_BODIES]].any(axis=1)
+        lean = pressed[r][:, [OBJECT_CONTACT_BODIES.index(b) for b in LEAN_BODIES]].any(axis=1)
         print(f"               the pelvis, torso or head (lean_termination's bodies): {100 * lean.mean():.1f} %")
         share = pressed[r].mean(axis=0)
         print("               which: " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in sorted(zip(body_names, share), key=lambda x: -x[1]) if s > 0))

@@ -20,6 +20,8 @@ FLOOR_BIT = 1  # floor and object collide with everything; humanoid i owns bit 1
 GRIP_BODIES = ("right_hand", "left_hand", "right_lower_arm", "left_lower_arm")
 # the bodies whose weight on the object is a lean rather than a grip or a hug (CarryConfig.lean_termination)
 LEAN_BODIES = ("pelvis", "torso", "head")
+# the bodies with an object distance sensor, in SceneIndex.object_contact's order: all but the grip's
+OBJECT_CONTACT_BODIES = tuple(b for b in BODY_NAMES if b not in GRIP_BODIES)
 # PhysicsConfig's named settings → (MuJoCo enum, its members' prefix): one table for the check and apply
 _ENUM_SETTINGS = {"integrator": (mujoco.mjtIntegrator, "mjINT_"), "cone": (mujoco.mjtCone, "mjCONE_"),
                   "solver": (mujoco.mjtSolver, "mjSOL_"), "jacobian": (mujoco.mjtJacobian, "mjJAC_")}
@@ -179,9 +181,9 @@ def build_scene(asset: ObjectAsset, num_agents: int = 1, physics: PhysicsConfig 
             spec.add_sensor(name=f"{p}{b}_floor", type=mujoco.mjtSensor.mjSENS_CONTACT,
                             objtype=mujoco.mjtObj.mjOBJ_BODY, objname=p + b,
                             reftype=mujoco.mjtObj.mjOBJ_GEOM, refname="floor", intprm=[1, 0, 1])  # data=found, no reduction, 1 slot
-        for b in BODY_NAMES:  # penetration check of reference starts: min signed distance to the object
-            if b in GRIP_BODIES:
-                continue  # hands (and forearms by the wrist) squeeze into the object by design
+        # penetration check of reference starts: min signed distance to the object; the hands (and
+        # forearms by the wrist) squeeze into it by design, so they have none
+        for b in OBJECT_CONTACT_BODIES:
             spec.add_sensor(name=f"{p}{b}_object", type=mujoco.mjtSensor.mjSENS_CONTACT,
                             objtype=mujoco.mjtObj.mjOBJ_BODY, objname=p + b,
                             reftype=mujoco.mjtObj.mjOBJ_BODY, refname="object", intprm=[8, 1, 1])  # dist, mindist
@@ -214,7 +216,7 @@ def _index(m: mujoco.MjModel, num_agents: int) -> SceneIndex:
         lin.append([sens(f"{p}{b}_linvel") for b in BODY_NAMES])
         ang.append([sens(f"{p}{b}_angvel") for b in BODY_NAMES])
         fall.append([m.sensor(f"{p}{b}_floor").adr[0] for b in FALL_CONTACT_BODIES])
-        objc.append([m.sensor(f"{p}{b}_object").adr[0] for b in BODY_NAMES if b not in GRIP_BODIES])
+        objc.append([m.sensor(f"{p}{b}_object").adr[0] for b in OBJECT_CONTACT_BODIES])
         lean.append([m.sensor(f"{p}{b}_object").adr[0] for b in LEAN_BODIES])
     oj = m.joint("object_root")
     obj_body = m.body("object").id

@@ -26,8 +26,13 @@ def dropped(was_lifted: np.ndarray, is_lifted: np.ndarray, object_pos: np.ndarra
             & ~near(object_pos, target_pos, radius))
 
 
+# m: how deep into the object a body must press to count as resting on it (its distance sensors read
+# min(signed distance, 0): 0 clear of it or just touching, below 0 pressed in, as a weight on a soft contact)
+LEAN_DEPTH = 1e-4
+
+
 def leaning(object_gaps: np.ndarray, gripped: np.ndarray, grip_distance: np.ndarray, bottom: np.ndarray,
-            grip_radius: float = 0.1, lift_threshold: float = 0.05, depth: float = 1e-4) -> np.ndarray:
+            grip_radius: float = 0.1, lift_threshold: float = 0.05, depth: float = LEAN_DEPTH) -> np.ndarray:
     """(B,) A humanoid resting on the object instead of gripping it: some body of ``object_gaps``
     (B, A, k: the object distance sensors, min(signed distance, 0)) pressed deeper than ``depth``
     into it, while the episode has not gripped (``gripped`` (B,)), that agent's farther hand is off
