@@ -12,7 +12,7 @@ from types import MappingProxyType
 from typing import Any, Mapping, Optional
 
 from .objects import OBJECT_CATEGORIES, ObjectAsset
-from .scene import MAX_AGENTS, PhysicsConfig
+from .scene import LEAN_BODIES, MAX_AGENTS, OBJECT_CONTACT_BODIES, PhysicsConfig
 
 INIT_MODES = ("default", "reference", "mixed")
 # how an episode started (SPEC §6 splits the stage metrics by it): codes of CarryCore.start_type
@@ -158,6 +158,9 @@ class CarryConfig:
     # presses into the object. Session 32: 77 % of carry_put v7's walks "reached" the stand point
     # resting on the box (SPEC's fall counts floor contacts only), from where no hand reaches a grip
     lean_termination: bool = False
+    # the bodies lean_termination watches (any of scene.OBJECT_CONTACT_BODIES). Session 32: with the
+    # pelvis, torso and head watched, the walks' leans moved to the upper arms
+    lean_bodies: tuple[str, ...] = LEAN_BODIES
     observe_mass: bool = False
     # the paper's ablations (§4.3): no stand point (the walk reward leads to the nearest face and the
     # stand-point observation is 0), no dynamics observation (handle features describe the whole
@@ -239,6 +242,7 @@ class CarryConfig:
                      "shared_reward", "drop_termination", "lean_termination"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        object.__setattr__(self, "lean_bodies", check_lean_bodies(self.lean_bodies))
         for name in ("lift_height", "held_sharpness"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -315,6 +319,15 @@ def check_grip_phase(phase: Any) -> tuple[float, float]:
     return float(phase[0]), float(phase[1])
 
 
+def check_lean_bodies(bodies: Any) -> tuple[str, ...]:
+    """``bodies`` as a tuple of distinct names from scene.OBJECT_CONTACT_BODIES, or a ValueError naming it."""
+    names = (bodies,) if isinstance(bodies, str) else bodies
+    if not isinstance(names, (tuple, list)) or not names or any(b not in OBJECT_CONTACT_BODIES for b in names) \
+            or len(set(names)) != len(names):
+        raise ValueError(f"lean_bodies must be distinct names from {OBJECT_CONTACT_BODIES}, got {bodies!r}")
+    return tuple(names)
+
+
 def check_holding_target_scale(scale: Any) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it."""
     return _check_fraction("holding_target_scale", scale)
@@ -322,7 +335,8 @@ def check_holding_target_scale(scale: Any) -> float:
 
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
-TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
+TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "lean_bodies": LEAN_BODIES,
+                                           "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
                                            "grip_phase": (1.0, 1.0), "walk_end_capacity": 1024}
 
 

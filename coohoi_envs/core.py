@@ -24,7 +24,7 @@ from .objects import OBJECT_CATEGORIES, ObjectPool, make_object
 from .objects.world_params import ObjectWorldParams
 from .starts.resets import EpisodeDraw, bring_closer, sample_episode
 from .rotations import quat_from_yaw
-from .scene import build_scene
+from .scene import OBJECT_CONTACT_BODIES, build_scene
 from .starts.builders import START_BUILDERS, check_mix_supported, hand_clearance
 from .starts import world_writes
 from .starts.walk_end import WalkEndBuffer, record_walk_ends
@@ -75,6 +75,8 @@ class CarryCore:
         self.scene = build_scene(self.asset, self.A, config.physics)
         self.model = self.scene.model
         self.idx = self.scene.index
+        # (A, k) sensordata indices of lean_termination's bodies, columns of idx.object_contact
+        self.lean_sensors = self.idx.object_contact[:, [OBJECT_CONTACT_BODIES.index(b) for b in config.lean_bodies]]
         self.frame_skip = config.physics.frame_skip
         self.dt = config.physics.timestep * self.frame_skip
         self.motions = motion_library
@@ -357,9 +359,9 @@ class CarryCore:
         return res
 
     def _end_leans(self, res: StepResult, failed: np.ndarray) -> None:
-        """``lean_termination``: end the episodes whose humanoid rests its pelvis, torso or head on the
+        """``lean_termination``: end the episodes whose humanoid rests one of ``lean_bodies`` on the
         object before gripping it (after the grace steps, as falls)."""
-        lean = terminations.leaning(self._sensor[:, self.idx.lean_contact], self.stages.flags[:, _GRIPPED],
+        lean = terminations.leaning(self._sensor[:, self.lean_sensors], self.stages.flags[:, _GRIPPED],
                                     res.grip_distance, res.bottom, self._stage_limits.grip_radius,
                                     self.cfg.lift_threshold)
         lean &= ~res.terminated & ~failed & (self.steps >= self.cfg.termination_grace_steps)

@@ -18,7 +18,7 @@ from .objects import ObjectAsset
 MAX_AGENTS = 4
 FLOOR_BIT = 1  # floor and object collide with everything; humanoid i owns bit 1 << (i + 1)
 GRIP_BODIES = ("right_hand", "left_hand", "right_lower_arm", "left_lower_arm")
-# the bodies whose weight on the object is a lean rather than a grip or a hug (CarryConfig.lean_termination)
+# the bodies whose weight on the object is a lean rather than a grip or a hug (CarryConfig.lean_bodies' default)
 LEAN_BODIES = ("pelvis", "torso", "head")
 # the bodies with an object distance sensor, in SceneIndex.object_contact's order: all but the grip's
 OBJECT_CONTACT_BODIES = tuple(b for b in BODY_NAMES if b not in GRIP_BODIES)
@@ -89,7 +89,6 @@ class SceneIndex:
     body_angvel: np.ndarray  # (A, 15, 3)
     fall_contact: np.ndarray  # (A, F) sensordata indices of floor-contact "found" counts
     object_contact: np.ndarray  # (A, 11) sensordata indices: min distance of non-grip bodies to the object
-    lean_contact: np.ndarray  # (A, 3) the same of LEAN_BODIES (CarryConfig.lean_termination)
     object_body: int
     object_qpos: int
     object_qvel: int
@@ -203,7 +202,7 @@ def _index(m: mujoco.MjModel, num_agents: int) -> SceneIndex:
         s = m.sensor(name)
         return np.arange(s.adr[0], s.adr[0] + s.dim[0])
 
-    bodies, rq, rv, dq, dv, ctrl, lin, ang, fall, objc, lean = [], [], [], [], [], [], [], [], [], [], []
+    bodies, rq, rv, dq, dv, ctrl, lin, ang, fall, objc = [], [], [], [], [], [], [], [], [], []
     for i in range(num_agents):
         p = f"humanoid_{i}/"
         bodies.append([m.body(p + b).id for b in BODY_NAMES])
@@ -217,14 +216,13 @@ def _index(m: mujoco.MjModel, num_agents: int) -> SceneIndex:
         ang.append([sens(f"{p}{b}_angvel") for b in BODY_NAMES])
         fall.append([m.sensor(f"{p}{b}_floor").adr[0] for b in FALL_CONTACT_BODIES])
         objc.append([m.sensor(f"{p}{b}_object").adr[0] for b in OBJECT_CONTACT_BODIES])
-        lean.append([m.sensor(f"{p}{b}_object").adr[0] for b in LEAN_BODIES])
     oj = m.joint("object_root")
     obj_body = m.body("object").id
     tgt_body = m.body("target").id
     return SceneIndex(
         body=np.array(bodies), root_qpos=np.array(rq), root_qvel=np.array(rv), dof_qpos=np.array(dq),
         dof_qvel=np.array(dv), ctrl=np.array(ctrl), body_linvel=np.array(lin), body_angvel=np.array(ang),
-        fall_contact=np.array(fall), object_contact=np.array(objc), lean_contact=np.array(lean), object_body=obj_body, object_qpos=int(oj.qposadr[0]),
+        fall_contact=np.array(fall), object_contact=np.array(objc), object_body=obj_body, object_qpos=int(oj.qposadr[0]),
         object_qvel=int(oj.dofadr[0]), object_linvel=sens("object_linvel"), object_angvel=sens("object_angvel"),
         target_mocap=int(m.body_mocapid[tgt_body]),
         object_geoms=np.flatnonzero(m.geom_bodyid == obj_body), target_geoms=np.flatnonzero(m.geom_bodyid == tgt_body),

@@ -226,7 +226,21 @@ def test_lean_termination_ends_a_humanoid_resting_on_the_box(lean_termination):
     yaw = np.arctan2(*(core._xpos[0, ix.object_body, :2] - core._qpos[0, r:r + 2])[::-1])
     core._qpos[0, r:r + 2] += 0.44 * np.array([np.cos(yaw), np.sin(yaw)])
     core.batch.forward()
-    assert core._sensor[0, ix.lean_contact[0]].min() < -0.01 and core._sensor[1, ix.lean_contact[0]].min() == 0.0
+    assert core._sensor[0, core.lean_sensors[0]].min() < -0.01 and core._sensor[1, core.lean_sensors[0]].min() == 0.0
     res = core.step(_hold_pose(core))
     assert [REASONS[c] for c in res.reason] == ["lean" if lean_termination else "", ""]
     assert res.terminated.tolist() == [lean_termination, False]
+
+
+def test_lean_bodies_choose_the_watched_sensors():
+    """``lean_bodies`` picks lean_termination's sensors: the default pelvis, torso and head, or, say,
+    the upper arms too (a single name is a tuple of one)."""
+    from coohoi_envs.scene import LEAN_BODIES
+
+    arms = ("pelvis", "torso", "head", "right_upper_arm", "left_upper_arm")
+    for bodies in (LEAN_BODIES, arms, "right_thigh"):
+        core = CarryCore(CarryConfig(lean_bodies=bodies), num_worlds=1, seed=0)
+        names = (bodies,) if isinstance(bodies, str) else bodies
+        watched = [core.model.sensor(int(np.flatnonzero(core.model.sensor_adr == a)[0])).name
+                   for a in core.lean_sensors[0]]
+        assert watched == [f"humanoid_0/{b}_object" for b in names]
