@@ -182,6 +182,25 @@ def test_grip_or_reached_rows_add_walks_from_the_stand_point_until_the_lift():
         prior.targets(torch.tensor(codes, dtype=torch.float32), t, amp, gripping=torch.zeros(8, dtype=torch.bool))
 
 
+def test_grip_or_at_box_rows_add_walk_end_starts_from_their_first_step():
+    """A walk_end start begins at a walk's end: under "grip_or_at_box" it is a prior row from t = 0,
+    "reached" or not, until its lift holds; the other rows are "grip_or_reached"'s."""
+    from coohoi_envs.terms.stage_metrics import STAGES
+
+    kw = dict(start="reach", phase="staged")
+    at_box = LiftPrior.from_env_kwargs(GRIP_ENV, rows="grip_or_at_box", **kw)
+    reached = LiftPrior.from_env_kwargs(GRIP_ENV, rows="grip_or_reached", **kw)
+    we, default = START_TYPES.index("walk_end"), START_TYPES.index("default")
+    codes = torch.tensor([we, we, we, default, default, GRIP_CODE, GRIP_CODE], dtype=torch.float32)
+    stages = torch.zeros(7, len(STAGES), dtype=torch.bool)
+    stages[[1, 2, 4], STAGES.index("reached")] = True
+    stages[2, STAGES.index("lifted")] = True
+    t = torch.tensor([0.0, 3.0, 200.0, 10.0, 10.0, 5.0, 90.0])
+    args = dict(amp_frame=torch.zeros(7, 105), gripping=torch.zeros(7, dtype=torch.bool), stages=stages)
+    assert at_box.targets(codes, t, **args)[1].tolist() == [True, True, False, False, True, True, False]
+    assert reached.targets(codes, t, **args)[1].tolist() == [False, True, False, False, True, True, False]
+
+
 def test_envs_report_the_farther_hands_grip_distance():
     import gymnasium as gym
 

@@ -10,7 +10,8 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
 below ``steps`` (``rows="grip_or_reached"``: also default, walking and walk_end starts from reaching their
-stand point until the lift holds, SPEC §6's stages), and a_clip(k) = ``action_map().actions`` of
+stand point until the lift holds, SPEC §6's stages; ``rows="grip_or_at_box"``: those, and walk_end starts
+from their first step until the lift holds), and a_clip(k) = ``action_map().actions`` of
 the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip
 frame to the top, then held).
 Which frame k, by ``phase`` (``PHASES``):
@@ -207,9 +208,20 @@ def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.T
     return _grip_start_rows(prior, start_type, t, near, stages) | (walks & at_box)
 
 
+def _grip_or_at_box_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
+                         stages: Flags) -> torch.Tensor:
+    # "grip_or_reached", and walk_end starts from their first step: they begin where a walk reached its
+    # stand point, but SPEC's "reached" wants 0.5 s still there, which 64 % of them never count
+    # (session 33, R32Lp's training), so under "grip_or_reached" most walk-end steps got no prior
+    rows = _grip_or_reached_rows(prior, start_type, t, near, stages)
+    walk_end = start_type.round().long() == START_TYPES.index("walk_end")
+    return rows | (walk_end & ~stages[..., STAGES.index("lifted")].bool())
+
+
 # which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
 ROWS: dict[str, Callable[[LiftPrior, torch.Tensor, torch.Tensor, Flags, Flags], torch.Tensor]] = {
-    "grip_start": _grip_start_rows, "near_target": _near_target_rows, "grip_or_reached": _grip_or_reached_rows}
+    "grip_start": _grip_start_rows, "near_target": _near_target_rows, "grip_or_reached": _grip_or_reached_rows,
+    "grip_or_at_box": _grip_or_at_box_rows}
 # the rows a lift prior may cover (the trainer's lift_prior_rows); "near_target" is the put-down prior's
 LIFT_ROWS = tuple(r for r in ROWS if r != "near_target")
 
