@@ -131,7 +131,7 @@ def main(argv=None) -> int:
         print(f"               a body other than the hands and forearms pressed into the object: "
               f"{100 * touching.mean():.1f} % (leaning on it), deepest median {1000 * np.median(at_reach['body_gap'][r]):.1f} mm")
         lean = pressed[r][:, [OBJECT_CONTACT_BODIES.index(b) for b in LEAN_BODIES]].any(axis=1)
-        print(f"               the pelvis, torso or head (lean_termination's bodies): {100 * lean.mean():.1f} %")
+        print(f"               the pelvis, torso or head (lean_bodies' default): {100 * lean.mean():.1f} %")
         share = pressed[r].mean(axis=0)
         print("               which: " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in sorted(zip(body_names, share), key=lambda x: -x[1]) if s > 0))
         print(f"  after: closest that hand gets {q(closest[r])} m; "
