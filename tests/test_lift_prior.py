@@ -201,6 +201,37 @@ def test_grip_or_at_box_rows_add_walk_end_starts_from_their_first_step():
     assert reached.targets(codes, t, **args)[1].tolist() == [False, True, False, False, True, True, False]
 
 
+def test_grip_or_near_stand_rows_add_walks_near_their_stand_point():
+    """Under "grip_or_near_stand" a walk is a prior row while its root is near its stand point (the
+    ``near`` flags) or it has reached it, until its lift holds; without the flags it says so."""
+    from coohoi_envs.terms.stage_metrics import STAGES
+
+    prior = LiftPrior.from_env_kwargs(GRIP_ENV, start="reach", phase="staged", rows="grip_or_near_stand")
+    d, w, h = START_TYPES.index("default"), START_TYPES.index("walking"), START_TYPES.index("holding")
+    codes = torch.tensor([d, d, d, w, h, GRIP_CODE], dtype=torch.float32)
+    stages = torch.zeros(6, len(STAGES), dtype=torch.bool)
+    stages[2, STAGES.index("lifted")] = True
+    near = torch.tensor([True, False, True, True, True, False])
+    t = torch.tensor([40.0, 40.0, 40.0, 40.0, 40.0, 5.0])
+    args = dict(amp_frame=torch.zeros(6, 105), gripping=torch.zeros(6, dtype=torch.bool), stages=stages)
+    assert prior.targets(codes, t, near=near, **args)[1].tolist() == [True, False, False, True, False, True]
+    with pytest.raises(ValueError, match="near-stand-point flags"):
+        prior.targets(codes, t, **args)
+
+
+def test_near_stand_rows_read_the_stand_distance_from_the_observation():
+    from coohoi_baselines.amp.lift_prior import near_stand_rows
+    from coohoi_envs.config import CarryConfig
+    from coohoi_envs.core import CarryCore
+
+    core = CarryCore(CarryConfig(start_mix={"default": 0.5, "stand_point": 0.5}), num_worlds=16, seed=3)
+    core.reset()
+    res = core.compute(rewards=False)
+    flags = near_stand_rows(torch.as_tensor(res.obs[:, 0]), 1.0)  # stand-point starts stand 0.3 m from it
+    assert flags.tolist() == (res.stand_distance[:, 0] <= 1.0).tolist()
+    assert 0 < int(flags.sum()) < 16  # stand-point starts at it, default starts metres away
+
+
 def test_envs_report_the_farther_hands_grip_distance():
     import gymnasium as gym
 
@@ -220,10 +251,11 @@ def test_envs_report_the_farther_hands_grip_distance():
     env.close(), far.close(), tenv.close()
 
 
-@pytest.mark.parametrize("phase", ["forward", "staged"])
-def test_trainer_runs_the_gripping_phases_over_grip_and_reached_rows(phase):
+@pytest.mark.parametrize("phase,rows", [("forward", "grip_or_reached"), ("staged", "grip_or_reached"),
+                                        ("staged", "grip_or_near_stand")])
+def test_trainer_runs_the_gripping_phases_over_grip_and_reached_rows(phase, rows):
     m, share = _one_iteration_cfg(dict(lift_prior_coeff=1.0, lift_prior_from="reach", lift_prior_phase=phase,
-                                       lift_prior_rows="grip_or_reached"))
+                                       lift_prior_rows=rows))
     assert share == 1.0 and np.isfinite(m["ppo/loss_lift_prior"]) and m["ppo/loss_lift_prior"] > 0
 
 

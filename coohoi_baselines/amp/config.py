@@ -80,7 +80,8 @@ class AmpConfig:
     lift_prior_from: str = "grip"
     # which rows the prior covers (lift_prior.ROWS): "grip_start" grip-start steps t < lift_prior_steps;
     # "grip_or_reached" also default, walking and walk_end starts from reaching the stand point until the lift;
-    # "grip_or_at_box" those and walk_end starts from their first step until the lift
+    # "grip_or_at_box" those and walk_end starts from their first step until the lift; "grip_or_near_stand"
+    # those and walks whose root is within 0.3 m (SPEC §6's reach radius) of the stand point
     lift_prior_rows: str = "grip_start"
     # the same clip read backwards as a put-down prior (LiftPrior.put_down): weight of the loss
     # pulling the means, on steps whose handle is within put_prior_radius (m, xy) of its place at

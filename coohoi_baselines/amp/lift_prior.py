@@ -11,7 +11,8 @@ term pulls the actor's Gaussian means on grip-start steps towards that motion's 
 where a row is a prior row when its episode started as ``grip`` and its ``episode_step`` t is
 below ``steps`` (``rows="grip_or_reached"``: also default, walking and walk_end starts from reaching their
 stand point until the lift holds, SPEC §6's stages; ``rows="grip_or_at_box"``: those, and walk_end starts
-from their first step until the lift holds), and a_clip(k) = ``action_map().actions`` of
+from their first step until the lift holds; ``rows="grip_or_near_stand"``: those, and walks whose root is
+within the reach radius of its stand point), and a_clip(k) = ``action_map().actions`` of
 the clip's joint angles at frame grip + k of the lift (``starts.builders.lift_frames``: the grip
 frame to the top, then held).
 Which frame k, by ``phase`` (``PHASES``):
@@ -124,7 +125,8 @@ class LiftPrior:
                 stages: Optional[torch.Tensor] = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(actions (..., 28), mask (...) bool) for rows with these start codes, episode steps,
         current AMP frames (..., 105; the "state" and "forward" phases read them), near flags (the
-        object near its target; the "near_target" rows read them), gripping flags (the hands at
+        "near_target" rows: the handle over its target place, ``near_target_rows``; the
+        "grip_or_near_stand" rows: the root at its stand point, ``near_stand_rows``), gripping flags (the hands at
         their grip points; the "forward" phase reads them) and stage flags (..., 6; the episode's SPEC
         §6 stages so far in ``STAGES`` order; the "grip_or_reached" rows read them)."""
         t = episode_step.round().long().clamp_min(0)
@@ -218,10 +220,25 @@ def _grip_or_at_box_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Te
     return rows | (walk_end & ~stages[..., STAGES.index("lifted")].bool())
 
 
+def _grip_or_near_stand_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
+                             stages: Flags) -> torch.Tensor:
+    # "grip_or_at_box", and walks whose root is near its stand point (``near``: near_stand_rows) until the
+    # lift holds: the approach's last stretch, so the walk arrives in the reach-in's stance (session 33:
+    # walk ends grip 0 % even in the clip's joint angles, while the clip's upright first frame grips 56 %)
+    if near is None:
+        raise ValueError("the 'grip_or_near_stand' prior rows need the rows' near-stand-point flags")
+    code = start_type.round().long()
+    walks = torch.isin(code, torch.tensor(WALK_CODES, device=code.device))
+    approach = walks & near.bool() & ~stages[..., STAGES.index("lifted")].bool()
+    return _grip_or_at_box_rows(prior, start_type, t, near, stages) | approach
+
+
 # which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
 ROWS: dict[str, Callable[[LiftPrior, torch.Tensor, torch.Tensor, Flags, Flags], torch.Tensor]] = {
     "grip_start": _grip_start_rows, "near_target": _near_target_rows, "grip_or_reached": _grip_or_reached_rows,
-    "grip_or_at_box": _grip_or_at_box_rows}
+    "grip_or_at_box": _grip_or_at_box_rows, "grip_or_near_stand": _grip_or_near_stand_rows}
+# the rows whose ``near`` flags say the root is at its stand point (near_stand_rows), not the handle at its target
+NEAR_STAND_ROWS = ("grip_or_near_stand",)
 # the rows a lift prior may cover (the trainer's lift_prior_rows); "near_target" is the put-down prior's
 LIFT_ROWS = tuple(r for r in ROWS if r != "near_target")
 
@@ -235,6 +252,13 @@ def near_target_rows(obs: torch.Tensor, radius: float, observe_mass: bool = Fals
     return d.square().sum(-1) <= radius * radius
 
 
+def near_stand_rows(obs: torch.Tensor, radius: float, observe_mass: bool = False) -> torch.Tensor:
+    """(...,) bool: the observation's stand point (``stand_point``, heading frame, from the root)
+    within ``radius`` (m, xy) of the root."""
+    d = obs[..., observation_layout(observe_mass)["stand_point"]][..., :2]
+    return d.square().sum(-1) <= radius * radius
+
+
 def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """Σ over the last dim of (loc − target)², mean over the rows where ``mask`` holds (0 if none)."""
     m = mask.to(loc.dtype)
@@ -242,4 +266,5 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
     return (per_row * m).sum() / m.sum().clamp_min(1.0)
 
 
-__all__ = ["GRIP_CODE", "LIFT_ROWS", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss", "near_target_rows"]
+__all__ = ["GRIP_CODE", "LIFT_ROWS", "NEAR_STAND_ROWS", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss",
+           "near_stand_rows", "near_target_rows"]

@@ -48,7 +48,7 @@ from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
 from .anchor import ActionAnchor
-from .lift_prior import LiftPrior, lift_prior_loss, near_target_rows
+from .lift_prior import NEAR_STAND_ROWS, LiftPrior, lift_prior_loss, near_stand_rows, near_target_rows
 
 CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
 INFO = ("next", GROUP, "info")
@@ -324,8 +324,12 @@ class AmpTrainer:
             # the hands hold the grip: within SPEC §6's radius now, or the episode gripped already
             gripping = (info.get("grip_distance") <= StageLimits.grip_radius) \
                 | stages[..., STAGES.index("gripped")].bool()
+            # the root at its stand point (SPEC §6's reach radius), for the rows that read it
+            near = near_stand_rows(td.get((GROUP, "observation")), StageLimits.reach_radius,
+                                   bool(cfg.env_kwargs.get("observe_mass", False))) \
+                if cfg.lift_prior_rows in NEAR_STAND_ROWS else None
             action, mask = self.lift_prior.targets(info.get("start_type"), info.get("episode_step"),
-                                                   info.get("amp_obs"), gripping=gripping, stages=stages)
+                                                   info.get("amp_obs"), near, gripping=gripping, stages=stages)
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
         if self.put_prior is not None:  # the lift read backwards where the handle is over its target place
