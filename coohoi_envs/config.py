@@ -100,6 +100,11 @@ class CarryConfig:
     # at the clip's box size. Session 28: from the grip frame carry_put lifts 84 %, from the
     # pre-grasp pose (0.37 s earlier in the clip) it closes the hands in 6-14 %, after a walk never
     grip_phase: tuple = (1.0, 1.0)
+    # a training aid, not SPEC: grip starts' root moved by up to (metres, degrees) — uniform along
+    # and beside the handle's line and in heading — scaled by 1 - the frame's reach-in phase (the
+    # grip frame unmoved). Session 33: R32Lp grips from 56 % of grip starts upright at the box, 11 %
+    # of those 5.5 cm aside; its walks end 0.12-0.47 m behind the face, 15 degrees off (10-90 %)
+    grip_jitter: tuple = (0.0, 0.0)
     # a training aid, not SPEC: walk_end starts replay the humanoid states of this many recent walks'
     # ends (default and walking starts at the moment they reach the stand point), placed at a fresh
     # draw's stand point. Session 30: every policy ends its walk crouched 0.24-0.32 m short of the
@@ -232,6 +237,7 @@ class CarryConfig:
         check_approach_scale(self.approach_scale, self.num_agents)
         object.__setattr__(self, "lift_phase", check_lift_phase(self.lift_phase))
         object.__setattr__(self, "grip_phase", check_grip_phase(self.grip_phase))
+        object.__setattr__(self, "grip_jitter", check_grip_jitter(self.grip_jitter))
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius",
                      "fall_root_height", "fault_object_speed"):
@@ -319,6 +325,13 @@ def check_grip_phase(phase: Any) -> tuple[float, float]:
     return float(phase[0]), float(phase[1])
 
 
+def check_grip_jitter(jitter: Any) -> tuple[float, float]:
+    """``jitter`` as (metres, degrees) floats, each finite and >= 0, or a ValueError naming it."""
+    if not _phase_pair(jitter) or not all(math.isfinite(v) and v >= 0 for v in jitter) or jitter[1] > 180:
+        raise ValueError(f"grip_jitter={jitter!r} must be (metres, degrees), each >= 0 (degrees <= 180), e.g. (0.1, 20.0)")
+    return float(jitter[0]), float(jitter[1])
+
+
 def check_lean_bodies(bodies: Any) -> tuple[str, ...]:
     """``bodies`` as a tuple of distinct names from scene.OBJECT_CONTACT_BODIES, or a ValueError naming it."""
     names = (bodies,) if isinstance(bodies, str) else bodies
@@ -337,7 +350,7 @@ def check_holding_target_scale(scale: Any) -> float:
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
 TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "lean_bodies": LEAN_BODIES,
                                            "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
-                                           "grip_phase": (1.0, 1.0), "walk_end_capacity": 1024}
+                                           "grip_phase": (1.0, 1.0), "grip_jitter": (0.0, 0.0), "walk_end_capacity": 1024}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

@@ -467,3 +467,37 @@ def test_grip_phase_draws_grip_starts_from_the_reach_in():
     for bad in [(0.6, 0.5), (-0.1, 0.5), (0.2, 1.2), (0.1,), "low", (0.0, float("nan")), (True, 1.0)]:
         with pytest.raises(ValueError, match="grip_phase"):
             CarryConfig(grip_phase=bad)
+
+
+def test_grip_jitter_moves_reach_in_starts_by_their_distance_from_the_grip_frame():
+    """grip_jitter (metres, degrees): a grip start's root moves by uniform offsets of up to that along
+    and beside its heading and in heading, times 1 - its reach-in phase: the full offset upright at
+    the box (phase 0), none at the grip frame; the default and the grip frame draw nothing more."""
+    from coohoi_envs.rotations import yaw_of
+    from coohoi_envs.starts.walk_end import world_faces
+
+    def make(**kw):
+        core = CarryCore(CarryConfig(start_mix={"grip": 1.0}, **kw, **PRESETS["easy_aligned"]), num_worlds=64, seed=3)
+        core.reset()
+        return core
+
+    def face_frame(core):  # root xy behind and beside the handle's face, heading off the handle's (degrees)
+        face, heading = world_faces(core, np.arange(64))
+        d = core._qpos[:, :2] - face
+        c, s = np.cos(heading), np.sin(heading)
+        off = np.degrees(np.angle(np.exp(1j * (yaw_of(core._qpos[:, 3:7]) - heading))))
+        return c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], off
+
+    up, moved = make(grip_phase=(0.0, 0.0)), make(grip_phase=(0.0, 0.0), grip_jitter=(0.1, 20.0))
+    a0, s0, h0 = face_frame(up)
+    a1, s1, h1 = face_frame(moved)
+    assert np.abs(a1 - a0).max() <= 0.1 + 1e-9 and np.abs(s1 - s0).max() <= 0.1 + 1e-9 and np.abs(h1 - h0).max() <= 20 + 1e-6
+    assert np.abs(a1 - a0).max() > 0.05 and np.abs(s1 - s0).max() > 0.05 and np.abs(h1 - h0).max() > 10
+    np.testing.assert_array_equal(moved._qpos[:, up.idx.dof_qpos[0]], up._qpos[:, up.idx.dof_qpos[0]])  # the pose kept
+    np.testing.assert_allclose(moved._qpos[:, 2], up._qpos[:, 2])
+    # at the grip frame nothing moves, drawn (phase 1, 1) or by default
+    np.testing.assert_allclose(make(grip_phase=(1.0, 1.0), grip_jitter=(0.1, 20.0))._qpos, make()._qpos)
+    assert "grip_jitter" in TRAINING_ONLY_FIELDS
+    for bad in [(-0.1, 5.0), (0.1,), (0.1, 200.0), "wide", (0.1, float("inf"))]:
+        with pytest.raises(ValueError, match="grip_jitter"):
+            CarryConfig(grip_jitter=bad)

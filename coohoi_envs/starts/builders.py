@@ -291,7 +291,29 @@ def _walk_end_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
 def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
     phase = core.cfg.grip_phase
     frames = None if phase == (1.0, 1.0) else reach_in_frames(core.motions, core.rng, rows.size, phase)
-    return stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0], squeeze=True, frames=frames)
+    st = stand_point_start(core.asset, core.motions, d, rows, core.pool.handle_mat[0], squeeze=True, frames=frames)
+    if frames is not None and any(core.cfg.grip_jitter):
+        first, last = reach_frames(core.motions)
+        jitter_root(st, d, core.rng, core.cfg.grip_jitter, 1.0 - (frames - first) / max(last - first, 1))
+    return st
+
+
+def jitter_root(st: Start, d: EpisodeDraw, rng: np.random.Generator, jitter: tuple[float, float],
+                scale: np.ndarray) -> None:
+    """Move the first humanoid of ``st``'s rows, in place, by uniform offsets of up to ``jitter``
+    (metres along and beside its heading, degrees of heading) times ``scale`` (k,), turning the
+    whole body about its root; ``d``'s agent pose follows (``CarryConfig.grip_jitter``)."""
+    k = st.rows.size
+    metres, degrees = jitter
+    off = rng.uniform(-1.0, 1.0, (k, 2)) * (metres * scale)[:, None]
+    turn = np.radians(degrees) * scale * rng.uniform(-1.0, 1.0, k)
+    heading = d.agent_yaw[st.rows, 0]
+    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
+    left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
+    st.qpos[:, 0, :2] += off[:, :1] * fwd + off[:, 1:] * left
+    st.qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(turn), st.qpos[:, 0, 3:7])
+    d.agent_pos[st.rows, 0] = st.qpos[:, 0, :2]
+    d.agent_yaw[st.rows, 0] = heading + turn
 
 
 def _holding_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
