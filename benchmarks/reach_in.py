@@ -10,6 +10,7 @@ grip, lift (SPEC §6's stages, counted before the episode ends) and end early (a
 the config's training-only terminations off, as in any evaluation):
 
     python benchmarks/reach_in.py [--policy carry_put] [--worlds 64] [--seed 5] [--steps 240] [--phases 0,0.25,0.5,0.75,1]
+                                  [--jitter 0.1,20]
 
 Session 33: ``carry_put`` v7 grips from 0 % of p = 0 starts and 100 % of p = 1 starts, so its
 "grip-start" skill is the squeeze and lift, not the reach-in a walk's end needs.
@@ -27,15 +28,17 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from coohoi_baselines import pretrained  # noqa: E402
-from coohoi_envs.config import CarryConfig, check_grip_phase  # noqa: E402
+from coohoi_envs.config import CarryConfig, check_grip_jitter, check_grip_phase  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 
-def reach_in_stages(policy, phase: float, worlds: int, seed: int, steps: int) -> dict[str, float]:
-    """Shares (%) of ``worlds`` grip starts at reach-in phase ``phase`` that grip, lift and end early."""
+def reach_in_stages(policy, phase: float, worlds: int, seed: int, steps: int,
+                    jitter: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
+    """Shares (%) of ``worlds`` grip starts at reach-in phase ``phase`` (roots moved by up to
+    ``jitter``, CarryConfig.grip_jitter) that grip, lift and end early."""
     cfg = CarryConfig(**{**dict(policy.env_kwargs), "start_mix": {"grip": 1.0}, "grip_phase": (phase, phase),
-                         "max_episode_steps": steps})
+                         "grip_jitter": jitter, "max_episode_steps": steps})
     core = CarryCore(cfg, num_worlds=worlds, seed=seed)
     core.reset()
     res = core.compute(rewards=False)
@@ -61,6 +64,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=5)
     ap.add_argument("--steps", type=int, default=240, help="episode length, control steps (30 Hz)")
     ap.add_argument("--phases", default="0,0.25,0.5,0.75,1", help="reach-in phases p in [0, 1], comma-separated")
+    ap.add_argument("--jitter", default="0,0", metavar="M,DEG",
+                    help="move each start's root by up to M metres along/beside its heading and DEG degrees "
+                         "of heading, times 1 - p (CarryConfig.grip_jitter): where a walk's end would be")
     args = ap.parse_args(argv)
     if args.worlds < 1 or args.steps < 1:
         ap.error(f"--worlds {args.worlds} --steps {args.steps}: each at least 1")
@@ -68,15 +74,16 @@ def main(argv=None) -> int:
         phases = [float(p) for p in args.phases.split(",")]
         for p in phases:
             check_grip_phase((p, p))
+        jitter = check_grip_jitter(tuple(float(v) for v in args.jitter.split(",")))
         policy = pretrained.load(args.policy)
     except (ValueError, OSError, TypeError) as err:
         ap.error(f"{err}")
     torch.set_num_threads(1)
     print(f"{args.policy}: grip starts at reach-in phase p (0 upright at the box, 1 the grip frame), "
-          f"{args.worlds} worlds, {args.steps} steps, seed {args.seed}")
+          f"{args.worlds} worlds, {args.steps} steps, seed {args.seed}, jitter {jitter[0]:g} m, {jitter[1]:g} deg")
     print("  p      gripped %  lifted %  ended early %")
     for p in phases:
-        r = reach_in_stages(policy, p, args.worlds, args.seed, args.steps)
+        r = reach_in_stages(policy, p, args.worlds, args.seed, args.steps, jitter)
         print(f"  {p:4.2f}   {r['gripped']:9.1f}  {r['lifted']:8.1f}  {r['ended']:13.1f}", flush=True)
     return 0
 
