@@ -198,16 +198,20 @@ def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tenso
     return near.bool() & (t < prior.steps)
 
 
+def _unlifted_walks(start_type: torch.Tensor, stages: torch.Tensor, codes: tuple[int, ...] = WALK_CODES) -> torch.Tensor:
+    """(...,) bool: rows whose start is one of ``codes`` (the walks by default) and whose lift has not held."""
+    code = start_type.round().long()
+    return torch.isin(code, torch.tensor(codes, device=code.device)) & ~stages[..., STAGES.index("lifted")].bool()
+
+
 def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
                           stages: Flags) -> torch.Tensor:
     # also a walk's end: default, walking and walk_end starts from reaching the stand point (where the
     # pick-up clip's first frame stands, the reach-in table's start) until the lift holds
     if stages is None:
         raise ValueError("the 'grip_or_reached' prior rows need the rows' stage flags")
-    code = start_type.round().long()
-    walks = torch.isin(code, torch.tensor(WALK_CODES, device=code.device))
-    at_box = stages[..., STAGES.index("reached")].bool() & ~stages[..., STAGES.index("lifted")].bool()
-    return _grip_start_rows(prior, start_type, t, near, stages) | (walks & at_box)
+    at_box = _unlifted_walks(start_type, stages) & stages[..., STAGES.index("reached")].bool()
+    return _grip_start_rows(prior, start_type, t, near, stages) | at_box
 
 
 def _grip_or_at_box_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
@@ -216,8 +220,7 @@ def _grip_or_at_box_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Te
     # stand point, but SPEC's "reached" wants 0.5 s still there, which 64 % of them never count
     # (session 33, R32Lp's training), so under "grip_or_reached" most walk-end steps got no prior
     rows = _grip_or_reached_rows(prior, start_type, t, near, stages)
-    walk_end = start_type.round().long() == START_TYPES.index("walk_end")
-    return rows | (walk_end & ~stages[..., STAGES.index("lifted")].bool())
+    return rows | _unlifted_walks(start_type, stages, (START_TYPES.index("walk_end"),))
 
 
 def _grip_or_near_stand_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
@@ -227,10 +230,8 @@ def _grip_or_near_stand_rows(prior: LiftPrior, start_type: torch.Tensor, t: torc
     # walk ends grip 0 % even in the clip's joint angles, while the clip's upright first frame grips 56 %)
     if near is None:
         raise ValueError("the 'grip_or_near_stand' prior rows need the rows' near-stand-point flags")
-    code = start_type.round().long()
-    walks = torch.isin(code, torch.tensor(WALK_CODES, device=code.device))
-    approach = walks & near.bool() & ~stages[..., STAGES.index("lifted")].bool()
-    return _grip_or_at_box_rows(prior, start_type, t, near, stages) | approach
+    rows = _grip_or_at_box_rows(prior, start_type, t, near, stages)
+    return rows | (_unlifted_walks(start_type, stages) & near.bool())
 
 
 # which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
