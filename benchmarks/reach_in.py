@@ -37,7 +37,7 @@ from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_envs.config import CarryConfig, check_grip_jitter, check_grip_phase  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
 from coohoi_envs.rotations import quat_from_yaw, quat_mul  # noqa: E402
-from coohoi_envs.starts.walk_end import world_faces  # noqa: E402
+from coohoi_envs.starts.walk_end import from_face_frame, world_faces  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 
@@ -46,8 +46,7 @@ def move_roots(core: CarryCore, closer: float, left: float, degrees: float) -> N
     (the handle face's frame) and turn it ``degrees`` (counter-clockwise) about its root."""
     r = core.idx.root_qpos[0]
     _, heading = world_faces(core, np.arange(core.B))
-    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
-    core._qpos[:, r:r + 2] += closer * fwd + left * np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
+    core._qpos[:, r:r + 2] += from_face_frame(np.tile([closer, left], (core.B, 1)), heading)
     core._qpos[:, r + 3:r + 7] = quat_mul(quat_from_yaw(np.full(core.B, np.radians(degrees))), core._qpos[:, r + 3:r + 7])
     core.batch.forward()
 

@@ -41,7 +41,7 @@ from ..humanoid import HAND_INDEX, humanoid_model
 from ..objects import ObjectAsset
 from .reference_init import HOI_CATEGORIES, Start, clips_tagged, holding_start, reference_start
 from .resets import EpisodeDraw
-from .walk_end import handle_face
+from .walk_end import from_face_frame, handle_face
 from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
 
 PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far outside the grip faces
@@ -308,9 +308,7 @@ def jitter_root(st: Start, d: EpisodeDraw, rng: np.random.Generator, jitter: tup
     off = rng.uniform(-1.0, 1.0, (k, 2)) * (metres * scale)[:, None]
     turn = np.radians(degrees) * scale * rng.uniform(-1.0, 1.0, k)
     heading = d.agent_yaw[st.rows, 0]
-    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
-    left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
-    st.qpos[:, 0, :2] += off[:, :1] * fwd + off[:, 1:] * left
+    st.qpos[:, 0, :2] += from_face_frame(off, heading)
     st.qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(turn), st.qpos[:, 0, 3:7])
     d.agent_pos[st.rows, 0] = st.qpos[:, 0, :2]
     d.agent_yaw[st.rows, 0] = heading + turn

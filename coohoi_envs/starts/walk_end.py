@@ -33,13 +33,15 @@ def handle_face(object_xy: np.ndarray, object_mat: np.ndarray, h_center: np.ndar
     return held - h_half_x[:, None] * fwd, heading
 
 
-def _to_frame(xy: np.ndarray, heading: np.ndarray) -> np.ndarray:
+def to_face_frame(xy: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """(k, 2) world-frame vectors ``xy`` in the frames of headings ``heading`` (k,): (along, left)."""
     c, s = np.cos(heading), np.sin(heading)
     return np.stack((c * xy[:, 0] + s * xy[:, 1], -s * xy[:, 0] + c * xy[:, 1]), axis=-1)
 
 
-def _from_frame(xy: np.ndarray, heading: np.ndarray) -> np.ndarray:
-    return _to_frame(xy, -heading)
+def from_face_frame(xy: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """(k, 2) (along, left) vectors ``xy`` of the frames of headings ``heading`` (k,) in the world frame."""
+    return to_face_frame(xy, -heading)
 
 
 class WalkEndBuffer:
@@ -59,9 +61,9 @@ class WalkEndBuffer:
         if k == 0:
             return
         q, v = qpos.copy(), qvel.copy()
-        q[:, :2] = _to_frame(qpos[:, :2] - face_xy, heading)
+        q[:, :2] = to_face_frame(qpos[:, :2] - face_xy, heading)
         q[:, 3:7] = quat_mul(quat_from_yaw(-heading), qpos[:, 3:7])
-        v[:, :2] = _to_frame(qvel[:, :2], heading)  # a free joint's linear velocity is world-frame
+        v[:, :2] = to_face_frame(qvel[:, :2], heading)  # a free joint's linear velocity is world-frame
         slots = (self.added + np.arange(k)) % self.capacity
         self.qpos[slots], self.qvel[slots] = q, v
         self.added += k
@@ -73,9 +75,9 @@ class WalkEndBuffer:
             raise ValueError("walk_end starts: no walk has reached the stand point yet")
         pick = rng.integers(0, self.size, face_xy.shape[0])
         q, v = self.qpos[pick].copy(), self.qvel[pick].copy()
-        q[:, :2] = face_xy + _from_frame(q[:, :2], heading)
+        q[:, :2] = face_xy + from_face_frame(q[:, :2], heading)
         q[:, 3:7] = quat_mul(quat_from_yaw(heading), q[:, 3:7])
-        v[:, :2] = _from_frame(v[:, :2], heading)
+        v[:, :2] = from_face_frame(v[:, :2], heading)
         return q, v
 
 
@@ -97,4 +99,4 @@ def record_walk_ends(core, worlds: np.ndarray) -> None:
     core.walk_ends.add(qpos, qvel, *world_faces(core, worlds))
 
 
-__all__ = ["WalkEndBuffer", "handle_face", "record_walk_ends", "world_faces"]
+__all__ = ["WalkEndBuffer", "from_face_frame", "handle_face", "record_walk_ends", "to_face_frame", "world_faces"]
