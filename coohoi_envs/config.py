@@ -128,6 +128,13 @@ class CarryConfig:
     # k of r_put's exp(-k e_xy^2 - 5 b^2): at 10 a box set down 0.2 m off pays 0.67 of a centred
     # one, at 50 0.14 (session 26's policies set it down 0.2-0.5 m past the target)
     put_sharpness: float = 10.0
+    # r_stance's weight: before the lift, the root at the pick-up clip's spot (stance_range m behind
+    # the handle's face, on its line, facing it; rewards.stance_reward). Not in SPEC §5 (0 = SPEC's
+    # r_G): its r_walk is 1 anywhere within 0.2 m of the stand point, and session 33's walks end
+    # 5.6 cm aside and 15 degrees off the spot from which their reach-in grips
+    stance_weight: float = 0.0
+    stance_range: tuple = (0.35, 0.5)  # r_stance's spot: the clip's root behind the face, reach-in start to grip, m
+    stance_sharpness: float = 50.0  # k of r_stance's exp(-k e^2): 0.05 m off pays 0.88, 0.1 m 0.61
     # r_face is 1 while the object is near its target (as r_carry_speed is). False: SPEC §5's r_face,
     # which, weighted, pays walking about with the box near the target over putting it down there
     face_done_near: bool = False
@@ -239,7 +246,7 @@ class CarryConfig:
         object.__setattr__(self, "grip_phase", check_grip_phase(self.grip_phase))
         object.__setattr__(self, "grip_jitter", check_grip_jitter(self.grip_jitter))
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
-                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius",
+                     "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius", "stance_weight",
                      "fall_root_height", "fault_object_speed"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -249,13 +256,15 @@ class CarryConfig:
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         object.__setattr__(self, "lean_bodies", check_lean_bodies(self.lean_bodies))
-        for name in ("lift_height", "held_sharpness"):
+        object.__setattr__(self, "stance_range", check_stance_range(self.stance_range))
+        for name in ("lift_height", "held_sharpness", "stance_sharpness"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if not sum(w) + self.face_weight + self.carry_speed_weight + self.put_weight > 0:
+        if not sum(w) + self.face_weight + self.carry_speed_weight + self.put_weight + self.stance_weight > 0:
             raise ValueError(f"task_weights={w!r} with face_weight={self.face_weight!r}, carry_speed_weight="
-                             f"{self.carry_speed_weight!r} and put_weight={self.put_weight!r}: some weight must be > 0")
+                             f"{self.carry_speed_weight!r}, put_weight={self.put_weight!r} and stance_weight="
+                             f"{self.stance_weight!r}: some weight must be > 0")
         if not isinstance(self.walk_end_capacity, int) or isinstance(self.walk_end_capacity, bool) \
                 or self.walk_end_capacity < 1:
             raise ValueError(f"walk_end_capacity must be an int >= 1, got {self.walk_end_capacity!r}")
@@ -330,6 +339,14 @@ def check_grip_jitter(jitter: Any) -> tuple[float, float]:
     if not _phase_pair(jitter) or not all(math.isfinite(v) and v >= 0 for v in jitter) or jitter[1] > 180:
         raise ValueError(f"grip_jitter={jitter!r} must be (metres, degrees), each >= 0 (degrees <= 180), e.g. (0.1, 20.0)")
     return float(jitter[0]), float(jitter[1])
+
+
+def check_stance_range(spot: Any) -> tuple[float, float]:
+    """``spot`` as (lo, hi) metres behind the handle's face, finite, 0 <= lo <= hi, or a ValueError naming it."""
+    if not _phase_pair(spot) or not all(math.isfinite(v) and v >= 0 for v in spot) or spot[0] > spot[1]:
+        raise ValueError(f"stance_range={spot!r} must be (lo, hi) metres behind the handle's face, 0 <= lo <= hi, "
+                         "e.g. (0.35, 0.5)")
+    return float(spot[0]), float(spot[1])
 
 
 def check_lean_bodies(bodies: Any) -> tuple[str, ...]:

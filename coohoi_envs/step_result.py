@@ -13,7 +13,7 @@ import numpy as np
 # termination_reason codes: index into this tuple ("drop": CarryConfig.drop_termination, off by default)
 REASONS = ("", "fall", "kick", "physics", "drop", "lean")
 TERM_NAMES = ("reward_walk", "reward_held", "reward_lift", "reward_carry", "reward_face",
-              "reward_carry_speed", "reward_put")  # SPEC §9 info keys
+              "reward_carry_speed", "reward_put", "reward_stance")  # SPEC §9 info keys
 
 
 @dataclass

@@ -92,6 +92,7 @@ CONFIGS = {
     "face_done_near": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True),
     "put_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True, put_weight=1.0),
     "put_sharpness": CarryConfig(face_weight=0.3, put_weight=1.0, put_sharpness=50.0),
+    "stance_weight": CarryConfig(stance_weight=0.3, stance_range=(0.1, 0.6), stance_sharpness=20.0),
 }
 
 

@@ -178,3 +178,46 @@ def test_face_reward_forward_only_ablation():
     assert rewards.face_reward(root, back, away, target) == 1.0
     assert rewards.face_reward(root, back, away, target, backward=False) == 0.0
     assert rewards.face_reward(root, back, np.array([1.0, 0.0]), target, backward=False) == 1.0
+
+
+def test_stance_reward_pays_the_clip_spot_on_the_line_facing_the_handle():
+    # handle frame x along world +x, held point at the origin, outer face 0.25 m before it (x = -0.25)
+    held, fx, depth = np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.25
+    root = np.array([[-0.65, 0.0, 0.9],    # 0.40 m behind the face: inside (0.35, 0.5)
+                     [-0.60, 0.0, 0.9],    # 0.35: the spot's near edge
+                     [-0.55, 0.0, 0.9],    # 0.30: 5 cm too close
+                     [-0.65, 0.1, 0.9],    # 10 cm beside the line
+                     [-0.65, 0.0, 0.9],    # facing 15 degrees off
+                     [-0.85, 0.0, 0.9],    # 0.60: 10 cm too far
+                     [-0.25, 0.3, 0.9]])   # against the face, aside and facing off, but lifted
+    yaw = np.radians([0, 0, 0, 0, 15, 0, 60])
+    heading = np.stack((np.cos(yaw), np.sin(yaw)), axis=-1)
+    lifted = np.array([False] * 6 + [True])
+    r = rewards.stance_reward(root, heading, held, fx, depth, lifted)
+    off15 = rewards.STANCE_LEVER ** 2 * 4 * math.sin(math.radians(7.5)) ** 2
+    np.testing.assert_allclose(r, [1.0, 1.0, math.exp(-50 * 0.05**2), math.exp(-50 * 0.01), math.exp(-50 * off15),
+                                   math.exp(-50 * 0.01), 1.0])
+    # the handle frame's orientation is the reference, not the world's: rotate everything by 90 degrees
+    rot = lambda v: np.stack((-v[..., 1], v[..., 0]) + ((v[..., 2],) if v.shape[-1] == 3 else ()), axis=-1)  # noqa: E731
+    np.testing.assert_allclose(rewards.stance_reward(rot(root), rot(heading), held, rot(fx), depth, lifted), r)
+    wide = rewards.stance_reward(root, heading, held, fx, depth, lifted, spot=(0.2, 0.7), sharpness=10.0)
+    assert wide[2] == 1.0 and wide[5] == 1.0 and wide[3] == pytest.approx(math.exp(-10 * 0.01))
+    assert rewards.task_reward(1.0, 0.5, 0.2, 0.6, r_stance=0.5, stance_weight=0.6) == pytest.approx(
+        (0.3 + 0.2 + 0.04 + 0.3 + 0.3) / 2.0)
+
+
+def test_stance_reward_in_the_env_is_one_at_the_clips_grip_and_below_one_moved_off_it():
+    """Grip starts stand where the pick-up clip grips (0.5 m behind the face, on the line, facing):
+    r_stance there is the clip's own ~1; the same starts with grip_jitter's offsets score less."""
+    from coohoi_envs.config import PRESETS, CarryConfig
+    from coohoi_envs.core import CarryCore
+
+    kw = dict(start_mix={"grip": 1.0}, grip_phase=(0.0, 0.0), stance_weight=0.3, **PRESETS["easy_aligned"])
+    at = CarryCore(CarryConfig(**kw), num_worlds=16, seed=3)
+    at.reset()
+    r_at = at.compute().terms["reward_stance"]
+    moved = CarryCore(CarryConfig(grip_jitter=(0.1, 20.0), **kw), num_worlds=16, seed=3)
+    moved.reset()
+    r_moved = moved.compute().terms["reward_stance"]
+    assert r_at.min() > 0.97  # the reach-in's first frame: 0.35 m behind the face
+    assert r_moved.mean() < r_at.mean() - 0.1 and r_moved.min() < 0.8

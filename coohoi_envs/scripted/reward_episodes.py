@@ -147,11 +147,13 @@ def episode_terms(kind: str, draws: EasyDraws, cfg: CarryConfig = CarryConfig(),
         "reward_carry_speed": rewards.carry_speed_reward(obj_pos, np.gradient(obj_pos, dt, axis=1), target, lifted,
                                                          near, cfg.target_speed),
         "reward_put": rewards.put_reward(obj_pos, target, bottom, near),
+        "reward_stance": rewards.stance_reward(root, heading, held, frame[..., :, 0], h_e[:, None, 0], lifted,
+                                               cfg.stance_range, cfg.stance_sharpness),
     }
     terms["reward"] = rewards.task_reward(terms["reward_walk"], terms["reward_held"], terms["reward_lift"],
                                           terms["reward_carry"], terms["reward_face"], cfg.face_weight, cfg.task_weights,
                                           terms["reward_carry_speed"], cfg.carry_speed_weight,
-                                          terms["reward_put"], cfg.put_weight)
+                                          terms["reward_put"], cfg.put_weight, terms["reward_stance"], cfg.stance_weight)
     return terms
 
 

@@ -25,7 +25,7 @@ from numba import njit
 from ..humanoid import HAND_INDEX, HEAD_INDEX, KEY_BODY_INDEX
 from ..kernel_args import check_kernel_parameters
 from .observations import _ONE, _THREE, BOX_VERTEX_SIGNS
-from .rewards import MIN_FACE_SPEED, WALK_DONE_RADIUS
+from .rewards import MIN_FACE_SPEED, STANCE_LEVER, WALK_DONE_RADIUS
 
 SimState = namedtuple("SimState", "xpos xmat xquat sensor qpos qvel")
 """MuJoCo's bound per-world arrays (B, ...)."""
@@ -43,7 +43,8 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS, F_FACE_NEAR = range(8)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
- P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT, P_PUT_K) = range(20)
+ P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT, P_PUT_K,
+ P_W_STANCE, P_STANCE_K, P_STANCE_LO, P_STANCE_HI) = range(24)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -59,7 +60,8 @@ def pack_config(cfg) -> Settings:
     params = np.array([cfg.stand_offset, cfg.target_speed, cfg.lift_threshold, cfg.lift_height, cfg.near_radius,
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
                        *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
-                       cfg.carry_speed_weight, cfg.put_weight, cfg.put_sharpness],
+                       cfg.carry_speed_weight, cfg.put_weight, cfg.put_sharpness,
+                       cfg.stance_weight, cfg.stance_sharpness, *cfg.stance_range],
                       dtype=np.float64)
     return Settings(flags=flags, params=params)
 
@@ -132,7 +134,7 @@ def carry_terms(worlds: np.ndarray, st: SimState, ix: SimIndex, ep: Episode, cfg
     """Fill ``out`` (rows = ``worlds``) from the simulator state ``st`` (``SimState``) of those
     worlds, laid out as ``ix`` (``SimIndex``) says, and their episode draws ``ep`` (``Episode``).
 
-    out.obs (n, A, D) float32, amp (n, A, 105) float32, terms (7, n, A) float64 in
+    out.obs (n, A, D) float32, amp (n, A, 105) float32, terms (8, n, A) float64 in
     ``core.TERM_NAMES`` order, reward (n, A) float32; per world terminated / reason / truncated /
     success / distance and bottom (the object's lowest-corner height b); per agent the stage
     inputs stand_distance (root to the walk target, xy), root_speed and grip_distance (the
@@ -163,7 +165,7 @@ def _carry_terms(worlds, with_rewards,
     use_stand, whole, observe_mass = flags[F_USE_STAND], flags[F_WHOLE_OBJECT], flags[F_OBSERVE_MASS]
     offset = params[P_STAND_OFFSET]
     w_total = (params[P_W_WALK] + params[P_W_HELD] + params[P_W_LIFT] + params[P_W_CARRY] + params[P_W_FACE]
-               + params[P_W_SPEED] + params[P_W_PUT])
+               + params[P_W_SPEED] + params[P_W_PUT] + params[P_W_STANCE])
     verts, held, frame, stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
     t_verts, t_held, t_frame, t_stand, tm = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(9)
     s_verts, s_held, s_frame, s_stand = np.empty((8, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
@@ -313,10 +315,23 @@ def _carry_terms(worlds, with_rewards,
                 sigma = -1.0
             vx, vy, _ = _unit_xy(rv[0], rv[1], MIN_FACE_SPEED)
             r_face = 1.0 if near and flags[F_FACE_NEAR] else max(0.0, sigma * (c * vx + s * vy))
+            # r_stance: the root against the pick-up clip's spot in the handle's face frame
+            # (rewards.stance_reward)
+            r_stance = 1.0
+            if not lifted:
+                fx, fy, _ = _unit_xy(frame[0, 0], frame[1, 0], 1e-9)
+                qx, qy = rp[0] - held[0], rp[1] - held[1]
+                behind = -(qx * fx + qy * fy) - ep.h_half[w, a, 0]
+                e_a = max(0.0, params[P_STANCE_LO] - behind, behind - params[P_STANCE_HI])
+                e_l = fx * qy - fy * qx
+                e_h2 = STANCE_LEVER * STANCE_LEVER * ((c - fx) ** 2 + (s - fy) ** 2)
+                r_stance = math.exp(-params[P_STANCE_K] * (e_a * e_a + e_l * e_l + e_h2))
             terms[0, r, a] = r_walk
             terms[1, r, a] = r_held
             terms[4, r, a] = r_face
-            rg[a] = params[P_W_WALK] * r_walk + params[P_W_HELD] * r_held + params[P_W_FACE] * r_face
+            terms[7, r, a] = r_stance
+            rg[a] = (params[P_W_WALK] * r_walk + params[P_W_HELD] * r_held + params[P_W_FACE] * r_face
+                     + params[P_W_STANCE] * r_stance)
             hit = xpos[w, bodies[HEAD_INDEX], 2] < params[P_HEAD] or rp[2] < params[P_ROOT]
             for k in range(ix.fall_contact.shape[1]):
                 hit = hit or sensor[w, ix.fall_contact[a, k]] > 0

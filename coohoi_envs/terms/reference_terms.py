@@ -46,6 +46,7 @@ class Kinematics:
     obj_vel: np.ndarray
     obj_ang: np.ndarray
     handle: tuple  # world geometry of each agent's handle now (verts, held, frame, stand)
+    handle_half: np.ndarray  # (B, A, 3) each agent's handle box half-extents, scaled, handle frame
     seen: tuple  # ... as the observation describes it (the whole object under whole_object_obs)
     obj_mat: np.ndarray
     target: tuple  # ... and at the target pose
@@ -94,7 +95,7 @@ def kinematics(core: "CarryCore", sel) -> Kinematics:
         c=c, s=s, dof_pos=qpos[:, ix.dof_qpos], dof_vel=qvel[:, ix.dof_qvel],
         obj_pos=obj_pos, obj_quat=core._xquat[sel][:, ix.object_body],
         obj_vel=sensor[:, ix.object_linvel], obj_ang=sensor[:, ix.object_angvel],
-        handle=handle, seen=seen, target=target, obj_mat=obj_mat[:, 0], grip=grip,
+        handle=handle, handle_half=core._h_half[sel], seen=seen, target=target, obj_mat=obj_mat[:, 0], grip=grip,
         bottom=terminations.bottom_height(obj_pos, obj_mat[:, 0], bbox_c, bbox_e),
         bbox_center=bbox_c, bbox_half=bbox_e,
         target_pos=core.target_pos[sel], target_quat=core.target_quat[sel],
@@ -143,8 +144,11 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
                                  is_near[:, None] if cfg.face_done_near else None)
     r_speed = rewards.carry_speed_reward(k.obj_pos, k.obj_vel, k.target_pos, is_lifted, is_near, cfg.target_speed)
     r_put = rewards.put_reward(k.obj_pos, k.target_pos, k.bottom, is_near, cfg.put_sharpness)
+    r_stance = rewards.stance_reward(k.root_pos, heading, k.handle[1], k.handle[2][..., 0], k.handle_half[..., 0],
+                                     is_lifted[:, None], cfg.stance_range, cfg.stance_sharpness)
     r_g = rewards.task_reward(r_walk, r_held, r_lift[:, None], r_carry[:, None], r_face, cfg.face_weight,
-                              cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight, r_put[:, None], cfg.put_weight)
+                              cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight, r_put[:, None], cfg.put_weight,
+                              r_stance, cfg.stance_weight)
     if cfg.shared_reward:
         r_g = np.broadcast_to(r_g.mean(axis=1, keepdims=True), (B, A))
     both = (B, A)
@@ -152,7 +156,7 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
         "reward_walk": r_walk, "reward_held": r_held, "reward_lift": np.broadcast_to(r_lift[:, None], both),
         "reward_carry": np.broadcast_to(r_carry[:, None], both), "reward_face": r_face,
         "reward_carry_speed": np.broadcast_to(r_speed[:, None], both),
-        "reward_put": np.broadcast_to(r_put[:, None], both),
+        "reward_put": np.broadcast_to(r_put[:, None], both), "reward_stance": r_stance,
     }
     return r_g.astype(np.float32), terms
 

@@ -15,6 +15,9 @@ import numpy as np
 TASK_WEIGHTS = (0.3, 0.4, 0.2, 0.5)  # walk, held, lift, carry (r_face's and r_carry_speed's weights: own fields)
 MIN_FACE_SPEED = 0.1  # m/s: below it the root is not "moving" for the face reward
 WALK_DONE_RADIUS = 0.2  # m: r_walk is 1 within this distance of the stand point
+# m: r_stance scores a heading error as the shift it gives a point this far ahead of the root,
+# about where the hands meet the box's faces in the pick-up clip's reach-in
+STANCE_LEVER = 0.4
 PLACE_RADIUS = 0.2  # m: "placed" (xy) — SPEC §5 fixes it, config.place_radius may change it
 
 
@@ -159,6 +162,34 @@ def put_reward(object_pos: np.ndarray, target_pos: np.ndarray, bottom_height: np
     return np.where(np.asarray(near, dtype=bool), r, 0.0)
 
 
+def stance_reward(root_pos: np.ndarray, heading: np.ndarray, held_point: np.ndarray, handle_x: np.ndarray,
+                  face_depth: np.ndarray, lifted: np.ndarray, spot: tuple[float, float] = (0.35, 0.5),
+                  sharpness: float = 50.0) -> np.ndarray:
+    """r_stance: exp(-k (e_a^2 + e_l^2 + e_h^2)) before the lift, 1 once lifted: the root's place
+    in the handle's face frame against the pick-up clip's, whose reach-in begins 0.35 m behind the
+    handle's outer face and grips at 0.5 m, on the line through the held point, facing it.
+
+    e_a is the root's distance behind the face outside ``spot`` (lo, hi) m, e_l its distance beside
+    the line through the held point, e_h = ``STANCE_LEVER`` |f - x_h| the shift a heading error
+    gives a point 0.4 m ahead (f the root's unit xy heading, x_h the handle's unit xy x axis);
+    k = ``sharpness``. ``handle_x`` (..., 3) is the handle frame's x axis (stand point towards the
+    object), ``face_depth`` (...) the handle box's half-extent along it (held point to outer face).
+    Why: SPEC's r_walk is 1 anywhere within 0.2 m of the stand point, and session 33's policies,
+    which grip from the clip's spot, end their walks 0.26 m behind the face, 5.6 cm aside and 15
+    degrees off (benchmarks/walk_end_stance.py), where nothing pays the last centimetres. Not in
+    SPEC §5; its weight in r_G is ``stance_weight`` (0 by default). Reported in ``info``.
+    """
+    fx, _ = _unit_xy(handle_x)
+    rel = (np.asarray(root_pos) - np.asarray(held_point))[..., :2]
+    behind = -np.sum(rel * fx, axis=-1) - np.asarray(face_depth)
+    lo, hi = spot
+    e_a = np.maximum(0.0, np.maximum(lo - behind, behind - hi))
+    e_l = fx[..., 0] * rel[..., 1] - fx[..., 1] * rel[..., 0]
+    e_h2 = STANCE_LEVER ** 2 * np.sum((np.asarray(heading)[..., :2] - fx) ** 2, axis=-1)
+    r = np.exp(-sharpness * (e_a ** 2 + e_l ** 2 + e_h2))
+    return np.where(np.asarray(lifted, dtype=bool), 1.0, r)
+
+
 def task_reward(
     r_walk: np.ndarray,
     r_held: np.ndarray,
@@ -171,15 +202,17 @@ def task_reward(
     carry_speed_weight: float = 0.0,
     r_put: np.ndarray = 0.0,
     put_weight: float = 0.0,
+    r_stance: np.ndarray = 0.0,
+    stance_weight: float = 0.0,
 ) -> np.ndarray:
     """r_G = (0.3 r_walk + 0.4 r_held + 0.2 r_lift + 0.5 r_carry + w_face r_face + w_cs r_carry_speed
-    + w_put r_put) / (1.4 + w_face + w_cs + w_put).
+    + w_put r_put + w_st r_stance) / (1.4 + w_face + w_cs + w_put + w_st).
 
     ``weights`` are the walk, held, lift and carry weights (SPEC §5's by default); the sum of
-    all weights normalises r_G into [0, 1]. With ``carry_speed_weight`` and ``put_weight`` 0 (the
-    defaults) this is SPEC §5's r_G.
+    all weights normalises r_G into [0, 1]. With ``carry_speed_weight``, ``put_weight`` and
+    ``stance_weight`` 0 (the defaults) this is SPEC §5's r_G.
     """
     w_walk, w_held, w_lift, w_carry = weights
-    total = w_walk + w_held + w_lift + w_carry + face_weight + carry_speed_weight + put_weight
+    total = w_walk + w_held + w_lift + w_carry + face_weight + carry_speed_weight + put_weight + stance_weight
     return (w_walk * r_walk + w_held * r_held + w_lift * r_lift + w_carry * r_carry + face_weight * r_face
-            + carry_speed_weight * r_carry_speed + put_weight * r_put) / total
+            + carry_speed_weight * r_carry_speed + put_weight * r_put + stance_weight * r_stance) / total
