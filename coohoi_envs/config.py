@@ -110,6 +110,12 @@ class CarryConfig:
     # draw's stand point. Session 30: every policy ends its walk crouched 0.24-0.32 m short of the
     # grip, a state no clip start (stand_point, grip) covers, so the grip is never practised from it
     walk_end_capacity: int = 1024
+    # a training aid, not SPEC: walk_end starts move a share drawn uniformly from (lo, hi) of the way
+    # from the replayed walk end to the pick-up clip's reach-in first frame at the clip's spot (pose,
+    # root; velocities scaled down): 0 the walk end, 1 the reach-in start. Session 33: R33I grips
+    # from 69 % of reach-in starts where its walks end but after its own walks (crouched, 0.26 m
+    # behind the face) from none, and its walk-end starts never grip in training
+    walk_end_blend: tuple = (0.0, 0.0)
     # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
     # short walks first; 1 = the drawn distance). Single-agent.
     approach_scale: float = 1.0
@@ -245,6 +251,7 @@ class CarryConfig:
         object.__setattr__(self, "lift_phase", check_lift_phase(self.lift_phase))
         object.__setattr__(self, "grip_phase", check_grip_phase(self.grip_phase))
         object.__setattr__(self, "grip_jitter", check_grip_jitter(self.grip_jitter))
+        object.__setattr__(self, "walk_end_blend", check_walk_end_blend(self.walk_end_blend))
         for name in ("stand_offset", "lift_threshold", "place_radius", "success_radius", "target_speed",
                      "kick_speed", "obs_noise_std", "face_weight", "carry_speed_weight", "put_weight", "put_sharpness", "near_radius", "stance_weight",
                      "fall_root_height", "fault_object_speed"):
@@ -341,6 +348,14 @@ def check_grip_jitter(jitter: Any) -> tuple[float, float]:
     return float(jitter[0]), float(jitter[1])
 
 
+def check_walk_end_blend(blend: Any) -> tuple[float, float]:
+    """``blend`` as (lo, hi) floats with 0 <= lo <= hi <= 1, or a ValueError naming it."""
+    if not _phase_pair(blend) or not 0 <= blend[0] <= blend[1] <= 1:
+        raise ValueError(f"walk_end_blend={blend!r} must be (lo, hi) with 0 <= lo <= hi <= 1 (0 the replayed walk "
+                         "end, 1 the reach-in's first frame), e.g. (0.0, 1.0)")
+    return float(blend[0]), float(blend[1])
+
+
 def check_stance_range(spot: Any) -> tuple[float, float]:
     """``spot`` as (lo, hi) metres behind the handle's face, finite, 0 <= lo <= hi, or a ValueError naming it."""
     if not _phase_pair(spot) or not all(math.isfinite(v) and v >= 0 for v in spot) or spot[0] > spot[1]:
@@ -367,7 +382,8 @@ def check_holding_target_scale(scale: Any) -> float:
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
 TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "lean_bodies": LEAN_BODIES,
                                            "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
-                                           "grip_phase": (1.0, 1.0), "grip_jitter": (0.0, 0.0), "walk_end_capacity": 1024}
+                                           "grip_phase": (1.0, 1.0), "grip_jitter": (0.0, 0.0), "walk_end_capacity": 1024,
+                                           "walk_end_blend": (0.0, 0.0)}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

@@ -119,3 +119,45 @@ def test_walk_end_starts_are_single_agent_and_capacity_is_checked():
         CarryConfig(walk_end_capacity=0)
     with pytest.raises(ValueError, match="walk_end"):
         CarryCore(CarryConfig(num_agents=2, object="long_box", start_mix={"walk_end": 1.0}), num_worlds=2)
+
+
+def test_walk_end_blend_moves_replays_towards_the_reach_in_start_at_the_clip_spot():
+    """walk_end_blend (lo, hi): a replayed walk end moved that share of the way to the pick-up clip's
+    reach-in first frame at the same handle: 1 is that frame (root 0.35 m behind the face, facing
+    it, at rest), 0.5 half way in every joint; (0, 0), the default and the evaluation's, the replay."""
+    from coohoi_envs.motions import library_of
+    from coohoi_envs.starts.builders import clip_frame_at_box, reach_frames
+
+    source = CarryCore(CarryConfig(**dict(EASY, start_mix={"stand_point": 1.0})), num_worlds=8, seed=4)
+    source.reset()
+    source._qvel[:, source.idx.dof_qvel[0]] = 0.3  # recorded states keep velocities; the blend scales them
+    record_walk_ends(source, np.arange(8))
+    lib = library_of(source.cfg.motion_set)
+    first = reach_frames(lib)[0]
+    clip_dofs = lib.qpos[first, 7:]
+    behind_clip = clip_frame_at_box(lib, [first])[3][0]
+    got = {}
+    for alpha in (0.0, 0.5, 1.0):
+        core = CarryCore(CarryConfig(**dict(EASY, start_mix={"walk_end": 1.0}, walk_end_blend=(alpha, alpha))),
+                         num_worlds=8, seed=9)
+        core.walk_ends = source.walk_ends
+        core.reset()
+        rows = np.flatnonzero(core.start_type == START_TYPES.index("walk_end"))
+        assert rows.size == core.B
+        face, heading = world_faces(core, rows)
+        rel = core._qpos[rows, :2] - face
+        along = np.cos(heading) * rel[:, 0] + np.sin(heading) * rel[:, 1]
+        got[alpha] = (core._qpos[rows][:, core.idx.dof_qpos[0]], along, yaw_of(core._qpos[rows, 3:7]) - heading,
+                      np.abs(core._qvel[rows][:, core.idx.dof_qvel[0]]).max())
+    recorded = source.walk_ends.qpos[:, 7:]
+    entry = np.argmin(np.abs(got[0.0][0][:, None] - recorded[None]).max(axis=2), axis=1)
+    np.testing.assert_allclose(got[0.0][0], recorded[entry], atol=1e-12)
+    np.testing.assert_allclose(got[1.0][0], np.broadcast_to(clip_dofs, got[1.0][0].shape), atol=1e-12)
+    np.testing.assert_allclose(got[1.0][1], -behind_clip, atol=1e-9)  # on the clip's spot, behind the face
+    np.testing.assert_allclose(np.angle(np.exp(1j * got[1.0][2])), 0.0, atol=1e-6)  # facing the handle
+    assert got[1.0][3] == 0.0 and got[0.0][3] == pytest.approx(0.3) and got[0.5][3] == pytest.approx(0.15)
+    # half way: a different draw of recorded states, so each joint lies half way to the clip's
+    entry = np.argmin(np.abs(2 * got[0.5][0][:, None] - clip_dofs - recorded[None]).max(axis=2), axis=1)
+    np.testing.assert_allclose(got[0.5][0], 0.5 * (recorded[entry] + clip_dofs), atol=1e-9)
+    with pytest.raises(ValueError, match="walk_end_blend"):
+        CarryConfig(walk_end_blend=(0.6, 0.2))

@@ -21,7 +21,8 @@ Nine start types (config.START_TYPES), mixed per reset by ``CarryConfig.start_mi
   frames are these) with the target within ``near_radius`` of the held box, along its drawn
   offset — the put-down's reverse curriculum, from the box almost down to the top of the lift;
 - ``walk_end``: a recorded state of the policy's own walk as it reached the stand point
-  (``walk_end.WalkEndBuffer``), at the drawn handle — the grip from where walks end.
+  (``walk_end.WalkEndBuffer``), at the drawn handle — the grip from where walks end; with
+  ``CarryConfig.walk_end_blend``, moved part of the way to the reach-in's first frame there.
 
 Every builder returns a ``Start``: the humanoid state of its rows, PD targets at that pose, and the
 object velocity of the rows whose object it placed. The core writes them and redoes any start that
@@ -42,7 +43,7 @@ from ..objects import ObjectAsset
 from .reference_init import HOI_CATEGORIES, Start, clips_tagged, holding_start, reference_start
 from .resets import EpisodeDraw
 from .walk_end import from_face_frame, handle_face
-from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_to_mat, yaw_of
+from ..rotations import quat_from_yaw, quat_mul, quat_rotate, quat_rotate_inv, quat_slerp, quat_to_mat, yaw_of
 
 PRE_GRASP_GAP = 0.03  # m: a pre-grasp frame has both hands at least this far outside the grip faces
 GRIP_DEPTH = 0.01  # m: a grip frame has both hand spheres at least this far into the grip faces
@@ -126,6 +127,36 @@ def clip_frame_at_box(library, frames: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return yaw0, root_rel, hands_rel, -root_rel[:, 0] - clip_half[0]
 
 
+def clip_root_at_face(library, frames: np.ndarray, face: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """(k, 7) root position and quaternion of pick-up clip ``frames`` (k,) placed at handle faces
+    ``face`` (k, 2, the outer face's centre) with headings ``heading`` (k,, towards the object): the
+    clip's distance behind the face and beside its line, facing it as in the clip; the clip's height."""
+    g = np.asarray(frames, dtype=np.int64)
+    yaw0, root_rel, _, face_dist = clip_frame_at_box(library, g)
+    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
+    left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
+    root = library.qpos[g, :7].copy()
+    root[:, :2] = face - face_dist[:, None] * fwd + root_rel[:, 1:2] * left
+    root[:, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), library.qpos[g, 3:7])
+    return root
+
+
+def blend_towards_reach_in(st: Start, library, face: np.ndarray, heading: np.ndarray, alpha: np.ndarray) -> None:
+    """Move the first humanoid of ``st``'s rows, in place, the share ``alpha`` (k,) of the way from
+    its state to the pick-up clip's reach-in first frame (upright, hands over the box) at its handle
+    (``face``, ``heading`` as ``clip_root_at_face``'s) and at rest: root position and joint angles
+    linearly, root rotation by slerp, velocities times 1 - alpha (``CarryConfig.walk_end_blend``)."""
+    k = st.rows.size
+    first = np.full(k, reach_frames(library)[0])
+    clip = library.qpos[first].copy()
+    clip[:, :7] = clip_root_at_face(library, first, face, heading)
+    q, a = st.qpos[:, 0], np.asarray(alpha, dtype=np.float64)
+    out = q + a[:, None] * (clip - q)
+    out[:, 3:7] = quat_slerp(q[:, 3:7], clip[:, 3:7], a)
+    st.qpos[:, 0] = out
+    st.qvel[:, 0] *= (1.0 - a)[:, None]
+
+
 def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndarray, handle_mats: np.ndarray,
                       squeeze: bool = False, frames: Optional[np.ndarray] = None) -> Start:
     """Humanoids of ``rows`` in the pre-grasp pose at their drawn handle, facing it; box at rest.
@@ -156,15 +187,10 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     d.scale[w] = clip_scale if squeeze else np.minimum(d.scale[w], np.minimum(reach / h_half[:, 1], clip_scale))
     d.object_pos[w, 2] = d.target_pos[w, 2] = asset.rest_height * d.scale[w]
     face, heading = draw_faces(asset, d, w, handle_mats)  # the handle's outer face; heading: → object
-    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
-    left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
-    root_xy = face - face_dist[:, None] * fwd + root_rel[:, 1:2] * left
-    d.agent_pos[w, 0] = root_xy
     d.agent_yaw[w, 0] = heading
-
     qpos = np.repeat(library.qpos[g][:, None], A, axis=1)
-    qpos[:, 0, :2] = root_xy
-    qpos[:, 0, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), library.qpos[g, 3:7])
+    qpos[:, 0, :7] = clip_root_at_face(library, g, face, heading)
+    d.agent_pos[w, 0] = qpos[:, 0, :2]
     return Start(rows=w, qpos=qpos, qvel=np.zeros((k, A, library.qvel.shape[1])),
                  object_rows=np.zeros(0, dtype=np.int64), object_qvel=np.zeros((0, 6)))
 
@@ -282,10 +308,14 @@ def _walk_end_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
         return _stand_point_rows(core, d, rows)
     face, heading = draw_faces(core.asset, d, rows, core.pool.handle_mat[0])
     qpos, qvel = core.walk_ends.draw(core.rng, face, heading)
-    d.agent_pos[rows, 0] = qpos[:, :2]
-    d.agent_yaw[rows, 0] = yaw_of(qpos[:, 3:7])
-    return Start(rows=rows, qpos=qpos[:, None], qvel=qvel[:, None], object_rows=np.zeros(0, dtype=np.int64),
-                 object_qvel=np.zeros((0, 6)))
+    st = Start(rows=rows, qpos=qpos[:, None], qvel=qvel[:, None], object_rows=np.zeros(0, dtype=np.int64),
+               object_qvel=np.zeros((0, 6)))
+    lo, hi = core.cfg.walk_end_blend
+    if hi > 0:
+        blend_towards_reach_in(st, core.motions, face, heading, core.rng.uniform(lo, hi, rows.size))
+    d.agent_pos[rows, 0] = st.qpos[:, 0, :2]
+    d.agent_yaw[rows, 0] = yaw_of(st.qpos[:, 0, 3:7])
+    return st
 
 
 def _grip_rows(core, d: EpisodeDraw, rows: np.ndarray) -> Start:
@@ -364,5 +394,5 @@ def bottom_height(core) -> np.ndarray:
     return world[..., 2].min(axis=1)
 
 
-__all__ = ["LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
+__all__ = ["blend_towards_reach_in", "clip_root_at_face", "LIFTED_BOTTOM", "START_BUILDERS", "Start", "bottom_height", "check_mix_supported", "hand_clearance",
            "clip_frame_at_box", "clips_tagged", "draw_faces", "grip_frame", "reach_frames", "reach_in_frames", "walking_clip_mask", "hand_radius", "lift_frames", "lift_start", "pre_grasp_frame", "stand_point_start"]
