@@ -179,6 +179,11 @@ class CarryConfig:
     # the bodies lean_termination watches (any of scene.OBJECT_CONTACT_BODIES). Session 32: with the
     # pelvis, torso and head watched, the walks' leans moved to the upper arms
     lean_bodies: tuple[str, ...] = LEAN_BODIES
+    # the start types whose episodes lean_termination ends (default: every type). Session 34: under
+    # it R34A's walks from default starts "reach" the stand point in 15 of 256 episodes against 71 in
+    # SPEC's env (training: 0.1-2.7 % of default and walking starts against 20-28 % without it), so
+    # the walk-end ring starves and the grip after a walk is hardly practised
+    lean_starts: tuple[str, ...] = START_TYPES
     observe_mass: bool = False
     # the paper's ablations (§4.3): no stand point (the walk reward leads to the nearest face and the
     # stand-point observation is 0), no dynamics observation (handle features describe the whole
@@ -263,6 +268,7 @@ class CarryConfig:
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         object.__setattr__(self, "lean_bodies", check_lean_bodies(self.lean_bodies))
+        object.__setattr__(self, "lean_starts", check_lean_starts(self.lean_starts))
         object.__setattr__(self, "stance_range", check_stance_range(self.stance_range))
         for name in ("lift_height", "held_sharpness", "stance_sharpness"):
             v = getattr(self, name)
@@ -373,6 +379,15 @@ def check_lean_bodies(bodies: Any) -> tuple[str, ...]:
     return tuple(names)
 
 
+def check_lean_starts(starts: Any) -> tuple[str, ...]:
+    """``starts`` as a tuple of distinct names from START_TYPES, or a ValueError naming it."""
+    names = (starts,) if isinstance(starts, str) else starts
+    if not isinstance(names, (tuple, list)) or not names or any(n not in START_TYPES for n in names) \
+            or len(set(names)) != len(names):
+        raise ValueError(f"lean_starts must be distinct start types from {START_TYPES}, got {starts!r}")
+    return tuple(names)
+
+
 def check_holding_target_scale(scale: Any) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it."""
     return _check_fraction("holding_target_scale", scale)
@@ -381,6 +396,7 @@ def check_holding_target_scale(scale: Any) -> float:
 # config fields that shape training only, with the value SPEC's env has: evaluation and exported
 # policies' env_kwargs use these values (a policy is scored on the task, not on its training aids)
 TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_termination": False, "lean_bodies": LEAN_BODIES,
+                                           "lean_starts": START_TYPES,
                                            "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
                                            "grip_phase": (1.0, 1.0), "grip_jitter": (0.0, 0.0), "walk_end_capacity": 1024,
                                            "walk_end_blend": (0.0, 0.0)}

@@ -77,6 +77,7 @@ class CarryCore:
         self.idx = self.scene.index
         # (A, k) sensordata indices of lean_termination's bodies, columns of idx.object_contact
         self.lean_sensors = self.idx.object_contact[:, [OBJECT_CONTACT_BODIES.index(b) for b in config.lean_bodies]]
+        self._lean_starts = np.isin(np.arange(len(START_TYPES)), [START_TYPES.index(n) for n in config.lean_starts])
         self.frame_skip = config.physics.frame_skip
         self.dt = config.physics.timestep * self.frame_skip
         self.motions = motion_library
@@ -360,11 +361,11 @@ class CarryCore:
 
     def _end_leans(self, res: StepResult, failed: np.ndarray) -> None:
         """``lean_termination``: end the episodes whose humanoid rests one of ``lean_bodies`` on the
-        object before gripping it (after the grace steps, as falls)."""
+        object before gripping it (after the grace steps, as falls), in episodes of ``lean_starts``' types."""
         lean = terminations.leaning(self._sensor[:, self.lean_sensors], self.stages.flags[:, _GRIPPED],
                                     res.grip_distance, res.bottom, self._stage_limits.grip_radius,
                                     self.cfg.lift_threshold)
-        lean &= ~res.terminated & ~failed & (self.steps >= self.cfg.termination_grace_steps)
+        lean &= ~res.terminated & ~failed & (self.steps >= self.cfg.termination_grace_steps) & self._lean_starts[self.start_type]
         res.terminated |= lean
         res.reason[lean] = REASONS.index("lean")
 

@@ -25,6 +25,7 @@ from coohoi_envs.scene import PhysicsConfig
         ({"no_such_field": 1}, "no_such_field"),
         ({"drop_termination": "yes"}, "drop_termination"),
         ({"lean_termination": 1}, "lean_termination"),
+        ({"lean_starts": ("default", "walk")}, "lean_starts"),
         ({"lean_bodies": ("pelvis", "right_hand")}, "right_hand"),  # a grip body: not a lean
         ({"lean_bodies": ()}, "lean_bodies"),
         ({"lean_bodies": ("torso", "torso")}, "lean_bodies"),

@@ -212,13 +212,18 @@ def test_leaning_is_a_body_pressed_into_the_resting_box_before_any_grip():
     assert leaning(two, np.array([False]), np.array([[0.3, 0.3]]), np.array([0.0])).tolist() == [True]
 
 
-@pytest.mark.parametrize("lean_termination", [True, False])
-def test_lean_termination_ends_a_humanoid_resting_on_the_box(lean_termination):
+@pytest.mark.parametrize("lean_termination, lean_starts, ends", [(True, None, True), (False, None, False),
+                                                                 (True, ("grip", "stand_point"), True),
+                                                                 (True, ("default", "walking"), False)])
+def test_lean_termination_ends_a_humanoid_resting_on_the_box(lean_termination, lean_starts, ends):
     """Two stand-point starts (pre-grasp crouch, hands open beside the faces); world 0's humanoid is
     moved 0.44 m on, its pelvis into the box: with ``lean_termination`` that episode ends as "lean"
-    at its first step (no grace steps here: the contact pushes it out within two), world 1's goes on."""
+    at its first step (no grace steps here: the contact pushes it out within two), world 1's goes on;
+    ``lean_starts`` without stand_point spares it."""
+    more = {} if lean_starts is None else {"lean_starts": lean_starts}
     core = CarryCore(CarryConfig(start_mix={"stand_point": 1.0}, layout="aligned", handle="facing", size_scale=(1.0, 1.0),
-                                 mass=(10.0, 10.0), termination_grace_steps=0, lean_termination=lean_termination),
+                                 mass=(10.0, 10.0), termination_grace_steps=0, lean_termination=lean_termination,
+                                 **more),
                      num_worlds=2, seed=0)
     core.reset()
     ix = core.idx
@@ -228,8 +233,8 @@ def test_lean_termination_ends_a_humanoid_resting_on_the_box(lean_termination):
     core.batch.forward()
     assert core._sensor[0, core.lean_sensors[0]].min() < -0.01 and core._sensor[1, core.lean_sensors[0]].min() == 0.0
     res = core.step(_hold_pose(core))
-    assert [REASONS[c] for c in res.reason] == ["lean" if lean_termination else "", ""]
-    assert res.terminated.tolist() == [lean_termination, False]
+    assert [REASONS[c] for c in res.reason] == ["lean" if ends else "", ""]
+    assert res.terminated.tolist() == [ends, False]
 
 
 def test_lean_bodies_choose_the_watched_sensors():
