@@ -339,12 +339,18 @@ def check_lift_phase(phase: Any) -> tuple[float, float]:
     return float(phase[0]), float(phase[1])
 
 
+def _check_share_pair(name: str, pair: Any, meaning: str) -> tuple[float, float]:
+    """``pair`` as (lo, hi) floats with 0 <= lo <= hi <= 1, or a ValueError naming ``name`` (``meaning``
+    says what 0 and 1 are)."""
+    if not _phase_pair(pair) or not 0 <= pair[0] <= pair[1] <= 1:
+        raise ValueError(f"{name}={pair!r} must be (lo, hi) with 0 <= lo <= hi <= 1 ({meaning}), e.g. (0.0, 1.0)")
+    return float(pair[0]), float(pair[1])
+
+
 def check_grip_phase(phase: Any) -> tuple[float, float]:
     """``phase`` as (lo, hi) floats with 0 <= lo <= hi <= 1, or a ValueError naming it."""
-    if not _phase_pair(phase) or not 0 <= phase[0] <= phase[1] <= 1:
-        raise ValueError(f"grip_phase={phase!r} must be (lo, hi) with 0 <= lo <= hi <= 1 (shares of the pick-up "
-                         "clip's reach-in, 0 standing at the box, 1 the grip frame), e.g. (0.0, 1.0)")
-    return float(phase[0]), float(phase[1])
+    return _check_share_pair("grip_phase", phase, "shares of the pick-up clip's reach-in, 0 standing at the box, "
+                                                  "1 the grip frame")
 
 
 def check_grip_jitter(jitter: Any) -> tuple[float, float]:
@@ -356,10 +362,7 @@ def check_grip_jitter(jitter: Any) -> tuple[float, float]:
 
 def check_walk_end_blend(blend: Any) -> tuple[float, float]:
     """``blend`` as (lo, hi) floats with 0 <= lo <= hi <= 1, or a ValueError naming it."""
-    if not _phase_pair(blend) or not 0 <= blend[0] <= blend[1] <= 1:
-        raise ValueError(f"walk_end_blend={blend!r} must be (lo, hi) with 0 <= lo <= hi <= 1 (0 the replayed walk "
-                         "end, 1 the reach-in's first frame), e.g. (0.0, 1.0)")
-    return float(blend[0]), float(blend[1])
+    return _check_share_pair("walk_end_blend", blend, "0 the replayed walk end, 1 the reach-in's first frame")
 
 
 def check_stance_range(spot: Any) -> tuple[float, float]:
@@ -370,22 +373,24 @@ def check_stance_range(spot: Any) -> tuple[float, float]:
     return float(spot[0]), float(spot[1])
 
 
+def _check_names(name: str, value: Any, allowed: tuple[str, ...], what: str) -> tuple[str, ...]:
+    """``value`` (a name or a sequence of them) as a tuple of distinct names from ``allowed``, or a
+    ValueError naming ``name``."""
+    names = (value,) if isinstance(value, str) else value
+    if not isinstance(names, (tuple, list)) or not names or any(n not in allowed for n in names) \
+            or len(set(names)) != len(names):
+        raise ValueError(f"{name} must be distinct {what} from {allowed}, got {value!r}")
+    return tuple(names)
+
+
 def check_lean_bodies(bodies: Any) -> tuple[str, ...]:
     """``bodies`` as a tuple of distinct names from scene.OBJECT_CONTACT_BODIES, or a ValueError naming it."""
-    names = (bodies,) if isinstance(bodies, str) else bodies
-    if not isinstance(names, (tuple, list)) or not names or any(b not in OBJECT_CONTACT_BODIES for b in names) \
-            or len(set(names)) != len(names):
-        raise ValueError(f"lean_bodies must be distinct names from {OBJECT_CONTACT_BODIES}, got {bodies!r}")
-    return tuple(names)
+    return _check_names("lean_bodies", bodies, OBJECT_CONTACT_BODIES, "names")
 
 
 def check_lean_starts(starts: Any) -> tuple[str, ...]:
     """``starts`` as a tuple of distinct names from START_TYPES, or a ValueError naming it."""
-    names = (starts,) if isinstance(starts, str) else starts
-    if not isinstance(names, (tuple, list)) or not names or any(n not in START_TYPES for n in names) \
-            or len(set(names)) != len(names):
-        raise ValueError(f"lean_starts must be distinct start types from {START_TYPES}, got {starts!r}")
-    return tuple(names)
+    return _check_names("lean_starts", starts, START_TYPES, "start types")
 
 
 def check_holding_target_scale(scale: Any) -> float:
