@@ -133,10 +133,8 @@ def clip_root_at_face(library, frames: np.ndarray, face: np.ndarray, heading: np
     clip's distance behind the face and beside its line, facing it as in the clip; the clip's height."""
     g = np.asarray(frames, dtype=np.int64)
     yaw0, root_rel, _, face_dist = clip_frame_at_box(library, g)
-    fwd = np.stack((np.cos(heading), np.sin(heading)), axis=-1)
-    left = np.stack((-fwd[:, 1], fwd[:, 0]), axis=-1)
     root = library.qpos[g, :7].copy()
-    root[:, :2] = face - face_dist[:, None] * fwd + root_rel[:, 1:2] * left
+    root[:, :2] = face + from_face_frame(np.stack((-face_dist, root_rel[:, 1]), axis=-1), heading)
     root[:, 3:7] = quat_mul(quat_from_yaw(heading - yaw0), library.qpos[g, 3:7])
     return root
 
@@ -179,7 +177,7 @@ def stand_point_start(asset: ObjectAsset, library, d: EpisodeDraw, rows: np.ndar
     else:
         raise ValueError("stand_point_start: frames need squeeze=True (the box at the clip's size)")
     clip_half = 0.5 * library.object_size[_cached_frames(library)["clip"]]
-    yaw0, root_rel, hands_rel, face_dist = clip_frame_at_box(library, g)
+    hands_rel = clip_frame_at_box(library, g)[2]  # the root's place: clip_root_at_face
 
     h_half = np.stack([x.half_extents for x in asset.handles])[d.handle[w, 0]]  # along the handle frame's axes
     reach = np.abs(hands_rel[..., 1]).min(axis=1) - hand_radius() - HAND_CLEARANCE
