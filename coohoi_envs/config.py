@@ -141,6 +141,11 @@ class CarryConfig:
     stance_weight: float = 0.0
     stance_range: tuple = (0.35, 0.5)  # r_stance's spot: the clip's root behind the face, reach-in start to grip, m
     stance_sharpness: float = 50.0  # k of r_stance's exp(-k e^2): 0.05 m off pays 0.88, 0.1 m 0.61
+    # r_stance's height: the root no lower than the clip's at the same distance d of the farther hand
+    # from its grip point: stance_height lo for d <= stance_reach lo, hi for d >= stance_reach hi,
+    # linear between (the bundled clip's (0.45, 0.84) m over (0.13, 0.6) m). (0, 0): the height is free
+    stance_height: tuple = (0.0, 0.0)
+    stance_reach: tuple = (0.13, 0.6)
     # r_face is 1 while the object is near its target (as r_carry_speed is). False: SPEC §5's r_face,
     # which, weighted, pays walking about with the box near the target over putting it down there
     face_done_near: bool = False
@@ -270,6 +275,10 @@ class CarryConfig:
         object.__setattr__(self, "lean_bodies", check_lean_bodies(self.lean_bodies))
         object.__setattr__(self, "lean_starts", check_lean_starts(self.lean_starts))
         object.__setattr__(self, "stance_range", check_stance_range(self.stance_range))
+        object.__setattr__(self, "stance_height", check_metre_pair("stance_height", self.stance_height,
+                                                                    "root heights", "(0.45, 0.84)"))
+        object.__setattr__(self, "stance_reach", check_metre_pair("stance_reach", self.stance_reach,
+                                                                   "hand distances", "(0.13, 0.6)", strict=True))
         for name in ("lift_height", "held_sharpness", "stance_sharpness"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -371,6 +380,15 @@ def check_stance_range(spot: Any) -> tuple[float, float]:
         raise ValueError(f"stance_range={spot!r} must be (lo, hi) metres behind the handle's face, 0 <= lo <= hi, "
                          "e.g. (0.35, 0.5)")
     return float(spot[0]), float(spot[1])
+
+
+def check_metre_pair(name: str, pair: Any, what: str, example: str, strict: bool = False) -> tuple[float, float]:
+    """``pair`` as (lo, hi) metres, finite, 0 <= lo <= hi (lo < hi if ``strict``), or a ValueError naming ``name``."""
+    if not _phase_pair(pair) or not all(math.isfinite(v) and v >= 0 for v in pair) or pair[0] > pair[1] \
+            or (strict and pair[0] == pair[1]):
+        order = "lo < hi" if strict else "lo <= hi"
+        raise ValueError(f"{name}={pair!r} must be (lo, hi) {what} in metres, 0 <= {order}, e.g. {example}")
+    return float(pair[0]), float(pair[1])
 
 
 def _check_names(name: str, value: Any, allowed: tuple[str, ...], what: str) -> tuple[str, ...]:

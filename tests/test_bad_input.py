@@ -26,6 +26,9 @@ from coohoi_envs.scene import PhysicsConfig
         ({"drop_termination": "yes"}, "drop_termination"),
         ({"lean_termination": 1}, "lean_termination"),
         ({"lean_starts": ("default", "walk")}, "lean_starts"),
+        ({"stance_height": (0.84, 0.45)}, "stance_height"),
+        ({"stance_height": 0.84}, "stance_height"),
+        ({"stance_reach": (0.3, 0.3)}, "stance_reach"),
         ({"lean_bodies": ("pelvis", "right_hand")}, "right_hand"),  # a grip body: not a lean
         ({"lean_bodies": ()}, "lean_bodies"),
         ({"lean_bodies": ("torso", "torso")}, "lean_bodies"),

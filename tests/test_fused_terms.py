@@ -93,6 +93,8 @@ CONFIGS = {
     "put_weight": CarryConfig(carry_speed_weight=0.4, face_weight=0.3, face_done_near=True, put_weight=1.0),
     "put_sharpness": CarryConfig(face_weight=0.3, put_weight=1.0, put_sharpness=50.0),
     "stance_weight": CarryConfig(stance_weight=0.3, stance_range=(0.1, 0.6), stance_sharpness=20.0),
+    "stance_height": CarryConfig(stance_weight=0.3, stance_height=(0.3, 1.4), stance_reach=(0.1, 0.5), stance_sharpness=5.0),
+    # ^ above a standing root while the hands are far, so a path that ignored the height would differ
 }
 
 

@@ -83,12 +83,14 @@ def test_the_put_weight_keeps_the_ranking_and_pays_placing_over_holding_near():
     assert gaps[1] > 2 * gaps[0], gaps
 
 
-def test_the_stance_weight_keeps_the_ranking():
+@pytest.mark.parametrize("height", [(0.0, 0.0), (0.45, 0.84)])
+def test_the_stance_weight_keeps_the_ranking(height):
     """r_stance (config stance_weight; not in SPEC §5) at the weight session 34's run trains with,
-    on top of the preset's r_face, r_carry_speed and r_put, keeps each stage paying more than the
-    one before and the lift 20 % over the hands on the box."""
+    with and without its height term (session 35), on top of the preset's r_face, r_carry_speed
+    and r_put, keeps each stage paying more than the one before and the lift 20 % over the hands
+    on the box."""
     cfg = dataclasses.replace(CarryConfig(), face_weight=0.3, carry_speed_weight=0.4, face_done_near=True,
-                              put_weight=1.0, stance_weight=0.3)
+                              put_weight=1.0, stance_weight=0.3, stance_height=height)
     rows = {row["episode"]: row for row in ranking_table(num_draws=200, seed=0, cfg=cfg)}
     means = [rows[k]["mean_r_G"] for k in EPISODE_TYPES]
     assert all(a < b for a, b in zip(means, means[1:])), dict(zip(EPISODE_TYPES, means))

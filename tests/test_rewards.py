@@ -206,6 +206,22 @@ def test_stance_reward_pays_the_clip_spot_on_the_line_facing_the_handle():
         (0.3 + 0.2 + 0.04 + 0.3 + 0.3) / 2.0)
 
 
+def test_stance_reward_height_pays_the_clips_crouch_only_as_the_hands_come_down():
+    # at the clip's spot, on its line, facing the handle: only the height term is left
+    held, fx, depth, heading = np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.25, np.array([1.0, 0.0])
+    z = np.array([0.84, 0.50, 0.50, 0.45, 0.40, 0.50])
+    d = np.array([0.6, 0.6, 0.30, 0.1, 0.0, 1.2])  # the farther hand's distance from its grip point
+    root = np.stack((np.full(6, -0.65), np.zeros(6), z), axis=-1)
+    r = rewards.stance_reward(root, heading, held, fx, depth, np.zeros(6, bool), grip_distance=d,
+                              height=(0.45, 0.84), reach=(0.13, 0.6))
+    z_clip = 0.45 + 0.39 * np.clip((d - 0.13) / 0.47, 0.0, 1.0)
+    np.testing.assert_allclose(r, np.exp(-50 * np.maximum(0.0, z_clip - z) ** 2))
+    assert r[0] == 1.0 and r[3] == 1.0 and r[5] == r[1] < r[2] < 1.0 and r[4] < 1.0
+    # (0, 0), the default, leaves the height free: the same roots all pay 1
+    np.testing.assert_allclose(rewards.stance_reward(root, heading, held, fx, depth, np.zeros(6, bool),
+                                                     grip_distance=d), 1.0)
+
+
 def test_stance_reward_in_the_env_is_one_at_the_clips_grip_and_below_one_moved_off_it():
     """Grip starts stand where the pick-up clip grips (0.5 m behind the face, on the line, facing):
     r_stance there is the clip's own ~1; the same starts with grip_jitter's offsets score less."""
@@ -220,4 +236,11 @@ def test_stance_reward_in_the_env_is_one_at_the_clips_grip_and_below_one_moved_o
     moved.reset()
     r_moved = moved.compute().terms["reward_stance"]
     assert r_at.min() > 0.97  # the reach-in's first frame: 0.35 m behind the face
+    # the height term: the clip's own reach-in, replayed from its first frame to the grip, is never
+    # below the clip's root at its own hand distances (stance_reach's defaults were read off it)
+    for phase in np.linspace(0.0, 1.0, 11):
+        clip = CarryCore(CarryConfig(**{**kw, "grip_phase": (phase, phase)}, stance_height=(0.45, 0.84)),
+                         num_worlds=4, seed=3)
+        clip.reset()
+        assert clip.compute().terms["reward_stance"].min() > 0.97, phase
     assert r_moved.mean() < r_at.mean() - 0.1 and r_moved.min() < 0.8

@@ -44,7 +44,7 @@ Outputs = namedtuple("Outputs", "obs amp terms reward terminated reason truncate
 F_USE_STAND, F_WHOLE_OBJECT, F_OBSERVE_MASS, F_SHARED, F_BACKWARD, F_GRACE, F_MAX_STEPS, F_FACE_NEAR = range(8)
 (P_STAND_OFFSET, P_TARGET_SPEED, P_LIFT, P_LIFT_HEIGHT, P_NEAR, P_PLACE, P_SUCCESS, P_HEAD, P_KICK_H, P_KICK_V,
  P_W_WALK, P_W_HELD, P_W_LIFT, P_W_CARRY, P_W_FACE, P_ROOT, P_HELD_K, P_W_SPEED, P_W_PUT, P_PUT_K,
- P_W_STANCE, P_STANCE_K, P_STANCE_LO, P_STANCE_HI) = range(24)
+ P_W_STANCE, P_STANCE_K, P_STANCE_LO, P_STANCE_HI, P_STANCE_ZLO, P_STANCE_ZHI, P_STANCE_DLO, P_STANCE_DHI) = range(28)
 LEFT_HAND, RIGHT_HAND = HAND_INDEX[1], HAND_INDEX[0]  # HAND_INDEX is (right, left); grips are left first
 KEYS = np.array(KEY_BODY_INDEX, dtype=np.int64)
 SIGNS = np.ascontiguousarray(BOX_VERTEX_SIGNS)
@@ -61,7 +61,7 @@ def pack_config(cfg) -> Settings:
                        cfg.place_radius, cfg.success_radius, cfg.fall_head_height, cfg.kick_height, cfg.kick_speed,
                        *cfg.task_weights, cfg.face_weight, cfg.fall_root_height, cfg.held_sharpness,
                        cfg.carry_speed_weight, cfg.put_weight, cfg.put_sharpness,
-                       cfg.stance_weight, cfg.stance_sharpness, *cfg.stance_range],
+                       cfg.stance_weight, cfg.stance_sharpness, *cfg.stance_range, *cfg.stance_height, *cfg.stance_reach],
                       dtype=np.float64)
     return Settings(flags=flags, params=params)
 
@@ -325,7 +325,10 @@ def _carry_terms(worlds, with_rewards,
                 e_a = max(0.0, params[P_STANCE_LO] - behind, behind - params[P_STANCE_HI])
                 e_l = fx * qy - fy * qx
                 e_h2 = STANCE_LEVER * STANCE_LEVER * ((c - fx) ** 2 + (s - fy) ** 2)
-                r_stance = math.exp(-params[P_STANCE_K] * (e_a * e_a + e_l * e_l + e_h2))
+                share = (out.grip_distance[r, a] - params[P_STANCE_DLO]) / (params[P_STANCE_DHI] - params[P_STANCE_DLO])
+                z_clip = params[P_STANCE_ZLO] + (params[P_STANCE_ZHI] - params[P_STANCE_ZLO]) * min(1.0, max(0.0, share))
+                e_z = max(0.0, z_clip - rp[2])
+                r_stance = math.exp(-params[P_STANCE_K] * (e_a * e_a + e_l * e_l + e_h2 + e_z * e_z))
             terms[0, r, a] = r_walk
             terms[1, r, a] = r_held
             terms[4, r, a] = r_face

@@ -145,7 +145,9 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     r_speed = rewards.carry_speed_reward(k.obj_pos, k.obj_vel, k.target_pos, is_lifted, is_near, cfg.target_speed)
     r_put = rewards.put_reward(k.obj_pos, k.target_pos, k.bottom, is_near, cfg.put_sharpness)
     r_stance = rewards.stance_reward(k.root_pos, heading, k.handle[1], k.handle[2][..., 0], k.handle_half[..., 0],
-                                     is_lifted[:, None], cfg.stance_range, cfg.stance_sharpness)
+                                     is_lifted[:, None], cfg.stance_range, cfg.stance_sharpness,
+                                     np.linalg.norm(hands(k) - k.grip, axis=-1).max(axis=-1), cfg.stance_height,
+                                     cfg.stance_reach)
     r_g = rewards.task_reward(r_walk, r_held, r_lift[:, None], r_carry[:, None], r_face, cfg.face_weight,
                               cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight, r_put[:, None], cfg.put_weight,
                               r_stance, cfg.stance_weight)

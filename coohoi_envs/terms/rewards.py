@@ -164,8 +164,9 @@ def put_reward(object_pos: np.ndarray, target_pos: np.ndarray, bottom_height: np
 
 def stance_reward(root_pos: np.ndarray, heading: np.ndarray, held_point: np.ndarray, handle_x: np.ndarray,
                   face_depth: np.ndarray, lifted: np.ndarray, spot: tuple[float, float] = (0.35, 0.5),
-                  sharpness: float = 50.0) -> np.ndarray:
-    """r_stance: exp(-k (e_a^2 + e_l^2 + e_h^2)) before the lift, 1 once lifted: the root's place
+                  sharpness: float = 50.0, grip_distance: np.ndarray | float = 0.0,
+                  height: tuple[float, float] = (0.0, 0.0), reach: tuple[float, float] = (0.13, 0.6)) -> np.ndarray:
+    """r_stance: exp(-k (e_a^2 + e_l^2 + e_h^2 + e_z^2)) before the lift, 1 once lifted: the root's place
     in the handle's face frame against the pick-up clip's, whose reach-in begins 0.35 m behind the
     handle's outer face and grips at 0.5 m, on the line through the held point, facing it.
 
@@ -174,6 +175,13 @@ def stance_reward(root_pos: np.ndarray, heading: np.ndarray, held_point: np.ndar
     gives a point 0.4 m ahead (f the root's unit xy heading, x_h the handle's unit xy x axis);
     k = ``sharpness``. ``handle_x`` (..., 3) is the handle frame's x axis (stand point towards the
     object), ``face_depth`` (...) the handle box's half-extent along it (held point to outer face).
+    e_z is how far the root is below the clip's at the same hand distance: ``grip_distance`` (...) is
+    the farther hand's distance d from its grip point, and the clip's root is at ``height`` lo (its
+    crouch at the grip) for d <= ``reach`` lo, at hi (upright, the reach-in's start) for d >= ``reach``
+    hi and linear between (the bundled pick-up clip replayed in the env by grip_phase starts: (0.45,
+    0.84) m over (0.13, 0.6) m, at or below the clip's root all along), so the crouch is paid only
+    as the hands come down to the faces; ``height`` (0, 0), the default, leaves it free. Why:
+    session 34's walks end crouched (root 0.5 m) with the hands 0.25-0.3 m off, and stay there.
     Why: SPEC's r_walk is 1 anywhere within 0.2 m of the stand point, and session 33's policies,
     which grip from the clip's spot, end their walks 0.26 m behind the face, 5.6 cm aside and 15
     degrees off (benchmarks/walk_end_stance.py), where nothing pays the last centimetres. Not in
@@ -186,7 +194,10 @@ def stance_reward(root_pos: np.ndarray, heading: np.ndarray, held_point: np.ndar
     e_a = np.maximum(0.0, np.maximum(lo - behind, behind - hi))
     e_l = fx[..., 0] * rel[..., 1] - fx[..., 1] * rel[..., 0]
     e_h2 = STANCE_LEVER ** 2 * np.sum((np.asarray(heading)[..., :2] - fx) ** 2, axis=-1)
-    r = np.exp(-sharpness * (e_a ** 2 + e_l ** 2 + e_h2))
+    (lo_z, hi_z), (lo_d, hi_d) = height, reach
+    share = np.clip((np.asarray(grip_distance) - lo_d) / (hi_d - lo_d), 0.0, 1.0)
+    e_z = np.maximum(0.0, lo_z + (hi_z - lo_z) * share - np.asarray(root_pos)[..., 2])
+    r = np.exp(-sharpness * (e_a ** 2 + e_l ** 2 + e_h2 + e_z ** 2))
     return np.where(np.asarray(lifted, dtype=bool), 1.0, r)
 
 
