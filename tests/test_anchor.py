@@ -87,6 +87,30 @@ def test_the_lift_priors_rows_are_never_anchored():
     assert anchor_codes("all") == tuple(range(len(START_TYPES)))
 
 
+def test_the_walks_last_stretch_is_free_of_the_anchor():
+    """anchor_free_radius: walk rows whose root is within it of the stand point, before the lift,
+    are not anchored; every other row still is."""
+    from coohoi_baselines.amp.lift_prior import near_stand_rows
+
+    env = dict(PRESETS["easy_aligned"], start_mix={"walk_end": 0.5, "default": 0.25, "holding": 0.25},
+               max_episode_steps=6)
+    kw = dict(env_kwargs=env, seed=3, anchor_coeff=1.0, anchor_starts="all")
+    tr = AmpTrainer(preset("tiny", anchor_free_radius=0.6, **kw), None)
+    try:
+        td = tr._rollout()[0]
+        anchored = td.get(ANCHOR_MASK_KEY)
+        start = td.get(("humanoid", "info", "start_type")).round().long()
+        near = near_stand_rows(td.get(("humanoid", "observation")), 0.6)
+        walks = torch.isin(start, torch.tensor([START_TYPES.index(s) for s in ("default", "walking", "walk_end")]))
+        free = walks & near  # no lift holds within 6 steps
+        assert free.any() and (~free).any()  # walk_end starts begin at the stand point, default ones 1-3 m off
+        assert torch.equal(anchored, ~free)
+    finally:
+        tr.close()
+    with pytest.raises(ValueError, match="anchor_free_radius"):
+        preset("tiny", anchor_free_radius=-0.1)
+
+
 def test_mappo_refuses_the_anchor():
     from coohoi_baselines.mappo.config import preset as mappo_preset
 

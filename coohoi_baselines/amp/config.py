@@ -96,6 +96,12 @@ class AmpConfig:
     # the run began (its init or the checkpoint it first resumed), except the lift prior's rows; 0: off
     anchor_coeff: float = 0.0
     anchor_starts: str = "holding"
+    # m: walk rows (default, walking, walk_end starts, before the lift holds) whose root is within this
+    # of its stand point (xy, from the observation) are not anchored either: the walk's last stretch
+    # is the task reward's to shape (r_stance), while the anchor keeps the approach. 0: off. Why:
+    # sessions 32-34's walk-end levers (stand offset, r_stance) hardly moved where walks end, and the
+    # anchor (20, on every row but the prior's) holds the walk's end to the run's first actor
+    anchor_free_radius: float = 0.0
     normalize_advantage: bool = True
     normalize_value: bool = True
     # AMP (paper appendix; ASE defaults where the paper is silent)
@@ -259,6 +265,9 @@ class AmpConfig:
         if not isinstance(self.anchor_coeff, (int, float)) or not (self.anchor_coeff >= 0 and math.isfinite(self.anchor_coeff)):
             raise ValueError(f"anchor_coeff must be a finite number >= 0, got {self.anchor_coeff!r}")
         anchor_codes(self.anchor_starts)  # raises naming a bad start type
+        r = self.anchor_free_radius
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and r >= 0):
+            raise ValueError(f"anchor_free_radius must be a finite number of metres >= 0 (0: off), got {r!r}")
         if not isinstance(self.amp_replay_keep_prob, (int, float)) or not 0 <= self.amp_replay_keep_prob <= 1:
             raise ValueError(f"amp_replay_keep_prob must be in [0, 1], got {self.amp_replay_keep_prob!r}")
         if self.adam_impl not in ADAM_IMPLS:

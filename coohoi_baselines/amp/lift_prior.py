@@ -198,7 +198,7 @@ def _near_target_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tenso
     return near.bool() & (t < prior.steps)
 
 
-def _unlifted_walks(start_type: torch.Tensor, stages: torch.Tensor, codes: tuple[int, ...] = WALK_CODES) -> torch.Tensor:
+def unlifted_walks(start_type: torch.Tensor, stages: torch.Tensor, codes: tuple[int, ...] = WALK_CODES) -> torch.Tensor:
     """(...,) bool: rows whose start is one of ``codes`` (the walks by default) and whose lift has not held."""
     code = start_type.round().long()
     return torch.isin(code, torch.tensor(codes, device=code.device)) & ~stages[..., STAGES.index("lifted")].bool()
@@ -210,7 +210,7 @@ def _grip_or_reached_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.T
     # pick-up clip's first frame stands, the reach-in table's start) until the lift holds
     if stages is None:
         raise ValueError("the 'grip_or_reached' prior rows need the rows' stage flags")
-    at_box = _unlifted_walks(start_type, stages) & stages[..., STAGES.index("reached")].bool()
+    at_box = unlifted_walks(start_type, stages) & stages[..., STAGES.index("reached")].bool()
     return _grip_start_rows(prior, start_type, t, near, stages) | at_box
 
 
@@ -220,7 +220,7 @@ def _grip_or_at_box_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Te
     # stand point, but SPEC's "reached" wants 0.5 s still there, which 64 % of them never count
     # (session 33, R32Lp's training), so under "grip_or_reached" most walk-end steps got no prior
     rows = _grip_or_reached_rows(prior, start_type, t, near, stages)
-    return rows | _unlifted_walks(start_type, stages, (START_TYPES.index("walk_end"),))
+    return rows | unlifted_walks(start_type, stages, (START_TYPES.index("walk_end"),))
 
 
 def _grip_or_near_stand_rows(prior: LiftPrior, start_type: torch.Tensor, t: torch.Tensor, near: Flags,
@@ -231,7 +231,7 @@ def _grip_or_near_stand_rows(prior: LiftPrior, start_type: torch.Tensor, t: torc
     if near is None:
         raise ValueError("the 'grip_or_near_stand' prior rows need the rows' near-stand-point flags")
     rows = _grip_or_at_box_rows(prior, start_type, t, near, stages)
-    return rows | (_unlifted_walks(start_type, stages) & near.bool())
+    return rows | (unlifted_walks(start_type, stages) & near.bool())
 
 
 # which rows a prior covers: name → (prior, start codes, episode steps, near flags, stage flags) → mask
@@ -268,4 +268,4 @@ def lift_prior_loss(loc: torch.Tensor, target: torch.Tensor, mask: torch.Tensor)
 
 
 __all__ = ["GRIP_CODE", "LIFT_ROWS", "NEAR_STAND_ROWS", "PHASES", "ROWS", "TABLE_STARTS", "LiftPrior", "lift_prior_loss",
-           "near_stand_rows", "near_target_rows"]
+           "near_stand_rows", "near_target_rows", "unlifted_walks"]

@@ -48,7 +48,7 @@ from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
 from .discriminator import discriminator_loss, style_reward
 from .anchor import ActionAnchor
-from .lift_prior import NEAR_STAND_ROWS, LiftPrior, lift_prior_loss, near_stand_rows, near_target_rows
+from .lift_prior import NEAR_STAND_ROWS, LiftPrior, lift_prior_loss, near_stand_rows, near_target_rows, unlifted_walks
 
 CHECKPOINT_FORMAT = "coohoi-checkpoint/1"
 INFO = ("next", GROUP, "info")
@@ -345,6 +345,12 @@ class AmpTrainer:
             action, mask = self.anchor.targets(td.get((GROUP, "observation")), td.get((GROUP, "info", "start_type")))
             if self.lift_prior is not None:  # where the prior teaches, the run is to learn: never anchored
                 mask = mask & ~td.get(PRIOR_MASK_KEY).bool()
+            if cfg.anchor_free_radius > 0:  # nor the walk's last stretch (AmpConfig.anchor_free_radius)
+                info = td.get((GROUP, "info"))
+                stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1)
+                near = near_stand_rows(td.get((GROUP, "observation")), cfg.anchor_free_radius,
+                                       bool(cfg.env_kwargs.get("observe_mass", False)))
+                mask = mask & ~(unlifted_walks(info.get("start_type"), stages) & near)
             td.set(ANCHOR_ACTION_KEY, action)
             td.set(ANCHOR_MASK_KEY, mask)
 
