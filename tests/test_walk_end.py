@@ -126,6 +126,7 @@ def test_walk_end_blend_moves_replays_towards_the_reach_in_start_at_the_clip_spo
     reach-in first frame at the same handle: 1 is that frame (root 0.35 m behind the face, facing
     it, at rest), 0.5 half way in every joint; (0, 0), the default and the evaluation's, the replay."""
     from coohoi_envs.motions import library_of
+    from coohoi_envs.motions.kinematics import lowest_foot_height
     from coohoi_envs.starts.builders import clip_frame_at_box, reach_frames
 
     source = CarryCore(CarryConfig(**dict(EASY, start_mix={"stand_point": 1.0})), num_worlds=8, seed=4)
@@ -148,7 +149,9 @@ def test_walk_end_blend_moves_replays_towards_the_reach_in_start_at_the_clip_spo
         rel = core._qpos[rows, :2] - face
         along = np.cos(heading) * rel[:, 0] + np.sin(heading) * rel[:, 1]
         got[alpha] = (core._qpos[rows][:, core.idx.dof_qpos[0]], along, yaw_of(core._qpos[rows, 3:7]) - heading,
-                      np.abs(core._qvel[rows][:, core.idx.dof_qvel[0]]).max())
+                      np.abs(core._qvel[rows][:, core.idx.dof_qvel[0]]).max(),
+                      np.concatenate((core._qpos[rows, core.idx.root_qpos[0]:core.idx.root_qpos[0] + 7],
+                                      core._qpos[rows][:, core.idx.dof_qpos[0]]), axis=1))
     recorded = source.walk_ends.qpos[:, 7:]
     entry = np.argmin(np.abs(got[0.0][0][:, None] - recorded[None]).max(axis=2), axis=1)
     np.testing.assert_allclose(got[0.0][0], recorded[entry], atol=1e-12)
@@ -159,5 +162,14 @@ def test_walk_end_blend_moves_replays_towards_the_reach_in_start_at_the_clip_spo
     # half way: a different draw of recorded states, so each joint lies half way to the clip's
     entry = np.argmin(np.abs(2 * got[0.5][0][:, None] - clip_dofs - recorded[None]).max(axis=2), axis=1)
     np.testing.assert_allclose(got[0.5][0], 0.5 * (recorded[entry] + clip_dofs), atol=1e-9)
+    # the feet stay on the floor: the lower foot half way between the two ends' (the recorded
+    # stand-point crouch and the clip's first frame both stand on it), where the linear blend sinks
+    # it 4.4 cm
+    ends = [lowest_foot_height(source.walk_ends.qpos[:source.walk_ends.size]),  # heights: frame-free
+            lowest_foot_height(lib.qpos[[first]])]
+    for alpha in (0.0, 0.5, 1.0):
+        np.testing.assert_allclose(lowest_foot_height(got[alpha][4]), (1 - alpha) * ends[0].mean() + alpha * ends[1][0],
+                                   atol=1e-3)
+    assert abs(ends[0]).max() < 2e-3 and abs(ends[1]).max() < 2e-3
     with pytest.raises(ValueError, match="walk_end_blend"):
         CarryConfig(walk_end_blend=(0.6, 0.2))

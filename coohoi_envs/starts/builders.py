@@ -39,6 +39,7 @@ import numpy as np
 
 from ..config import START_TYPES
 from ..humanoid import HAND_INDEX, humanoid_model
+from ..motions.kinematics import lowest_foot_height
 from ..objects import ObjectAsset
 from .reference_init import HOI_CATEGORIES, Start, clips_tagged, holding_start, reference_start
 from .resets import EpisodeDraw
@@ -143,7 +144,12 @@ def blend_towards_reach_in(st: Start, library, face: np.ndarray, heading: np.nda
     """Move the first humanoid of ``st``'s rows, in place, the share ``alpha`` (k,) of the way from
     its state to the pick-up clip's reach-in first frame (upright, hands over the box) at its handle
     (``face``, ``heading`` as ``clip_root_at_face``'s) and at rest: root position and joint angles
-    linearly, root rotation by slerp, velocities times 1 - alpha (``CarryConfig.walk_end_blend``)."""
+    linearly, root rotation by slerp, velocities times 1 - alpha (``CarryConfig.walk_end_blend``);
+    then the root's height shifted so the lower foot is as high as the same share between the two
+    ends' lower feet. Why: the linear blend of a crouch and the upright frame sinks the feet up to
+    4.4 cm into the floor half way (the pick-up clip's own pre-grasp and first frames), and the
+    contacts throw the humanoid off it: from session 34's R34D walk ends at shares 0.5-0.75,
+    45-51 % fell (``benchmarks/walk_end_blend.py``)."""
     k = st.rows.size
     first = np.full(k, reach_frames(library)[0])
     clip = library.qpos[first].copy()
@@ -151,6 +157,8 @@ def blend_towards_reach_in(st: Start, library, face: np.ndarray, heading: np.nda
     q, a = st.qpos[:, 0], np.asarray(alpha, dtype=np.float64)
     out = q + a[:, None] * (clip - q)
     out[:, 3:7] = quat_slerp(q[:, 3:7], clip[:, 3:7], a)
+    low = lowest_foot_height(np.concatenate((q, clip, out))).reshape(3, k)
+    out[:, 2] += (1.0 - a) * low[0] + a * low[1] - low[2]
     st.qpos[:, 0] = out
     st.qvel[:, 0] *= (1.0 - a)[:, None]
 
