@@ -7,9 +7,11 @@ policy does from such starts: first ``--worlds`` default starts run one episode 
 (deterministic actions, SPEC's env: no lean termination, so the ring holds the walks SPEC's
 evaluation sees) and their walk ends fill the core's ring; then, for each share in ``--shares``,
 as many walk_end starts at that share (``--env-set`` applies to these, e.g. the training env's
-``lean_termination=True``) run one episode each, and the table gives the shares that grip, lift,
-fall or end early (any termination but success) and the median episode length. Where the grip
-falls away along the shares is how far the blend's reverse curriculum reaches.
+``lean_termination=True``) run one episode each, under the policy and under the reference
+controller that holds the start pose (the same starts), and the table gives the shares that grip,
+lift, fall or end early (any termination but success) and the median episode length. Where the
+grip falls away along the shares is how far the blend's reverse curriculum reaches; where the
+start pose held still falls, the start itself is unstable.
 
     python benchmarks/walk_end_blend.py --policy RUN.pt [--worlds 128] [--shares 0 0.25 0.5 0.75 1]
         [--steps 300] [--seed 7] [--env-set lean_termination=True ...]
@@ -31,22 +33,28 @@ from coohoi_baselines import pretrained  # noqa: E402
 from coohoi_baselines.amp.config import parse_assignments  # noqa: E402
 from coohoi_envs.config import CarryConfig  # noqa: E402
 from coohoi_envs.core import CarryCore  # noqa: E402
+from coohoi_envs.humanoid import action_map  # noqa: E402
 from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 
 
 def run_episodes(core: CarryCore, pol, steps: int) -> dict[str, np.ndarray]:
-    """One episode per world from the core's reset (deterministic actions, at most ``steps``):
-    per world its stage flags at the episode's end, whether it terminated early, and its length."""
+    """One episode per world from the core's reset (deterministic actions, at most ``steps``; ``pol``
+    None: hold the start pose, PD targets at the start's joint angles): per world its stage flags
+    at the episode's end, whether it terminated early, and its length."""
     W = core.B
     core.reset()
     res = core.compute(rewards=False)
+    hold = action_map().actions(core.dof_pos()).astype(np.float32)[:, 0]
     done = np.zeros(W, bool)
     flags = np.zeros((W, len(STAGES)), bool)
     early = np.zeros(W, bool)
     length = np.full(W, steps)
     for t in range(steps):
-        with torch.no_grad():
-            actions = pol(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
+        if pol is None:
+            actions = hold
+        else:
+            with torch.no_grad():
+                actions = pol(torch.as_tensor(res.obs[:, 0], dtype=torch.float32)).numpy()
         res = core.step(actions[:, None])
         live = ~done
         flags[live] = core.stage_flags[live]
@@ -94,14 +102,15 @@ def main(argv: list[str] | None = None) -> int:
         print("no walk reached its stand point: nothing to blend")
         return 1
     col = {s: STAGES.index(s) for s in ("gripped", "lifted", "fell")}
-    print("  share  gripped %  lifted %  fell %  ended early %  median steps")
+    print("  share  controller  gripped %  lifted %  fell %  ended early %  median steps")
     for share, cfg in zip(args.shares, cfgs):
-        core = CarryCore(cfg, num_worlds=args.worlds, seed=args.seed + 1)
-        core.walk_ends = copy.deepcopy(ring)  # the same recorded walk ends for every share (walk_end episodes add theirs)
-        out = run_episodes(core, pol, args.steps)
-        f = out["flags"]
-        print(f"  {share:5.2f}  {100 * f[:, col['gripped']].mean():9.1f}  {100 * f[:, col['lifted']].mean():8.1f}"
-              f"  {100 * f[:, col['fell']].mean():6.1f}  {100 * out['early'].mean():13.1f}  {np.median(out['length']):12.0f}")
+        for name, controller in (("policy", pol), ("hold", None)):  # the same starts (seed) for both
+            core = CarryCore(cfg, num_worlds=args.worlds, seed=args.seed + 1)
+            core.walk_ends = copy.deepcopy(ring)  # the same recorded walk ends every time (walk_end episodes add theirs)
+            out = run_episodes(core, controller, args.steps)
+            f = out["flags"]
+            print(f"  {share:5.2f}  {name:10s}  {100 * f[:, col['gripped']].mean():9.1f}  {100 * f[:, col['lifted']].mean():8.1f}"
+                  f"  {100 * f[:, col['fell']].mean():6.1f}  {100 * out['early'].mean():13.1f}  {np.median(out['length']):12.0f}")
     return 0
 
 
