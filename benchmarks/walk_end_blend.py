@@ -9,7 +9,8 @@ evaluation sees) and their walk ends fill the core's ring; then, for each share 
 as many walk_end starts at that share (``--env-set`` applies to these, e.g. the training env's
 ``lean_termination=True``) run one episode each, under the policy and under the reference
 controller that holds the start pose (the same starts), and the table gives the shares that grip,
-lift, fall or end early (any termination but success) and the median episode length. Where the
+lift, fall or end early (any termination but success), the median episode length and the mean
+task reward r_G of the start state itself (what the env pays for standing there). Where the
 grip falls away along the shares is how far the blend's reverse curriculum reaches; where the
 start pose held still falls, the start itself is unstable.
 
@@ -40,10 +41,11 @@ from coohoi_envs.terms.stage_metrics import STAGES  # noqa: E402
 def run_episodes(core: CarryCore, pol, steps: int) -> dict[str, np.ndarray]:
     """One episode per world from the core's reset (deterministic actions, at most ``steps``; ``pol``
     None: hold the start pose, PD targets at the start's joint angles): per world its stage flags
-    at the episode's end, whether it terminated early, and its length."""
+    at the episode's end, whether it terminated early, its length, and r_G at the start state."""
     W = core.B
     core.reset()
-    res = core.compute(rewards=False)
+    res = core.compute()
+    start_reward = res.reward[:, 0].copy()
     hold = action_map().actions(core.dof_pos()).astype(np.float32)[:, 0]
     done = np.zeros(W, bool)
     flags = np.zeros((W, len(STAGES)), bool)
@@ -64,7 +66,7 @@ def run_episodes(core: CarryCore, pol, steps: int) -> dict[str, np.ndarray]:
         done |= ended
         if done.all():
             break
-    return {"flags": flags, "early": early, "length": length}
+    return {"flags": flags, "early": early, "length": length, "start_reward": start_reward}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         print("no walk reached its stand point: nothing to blend")
         return 1
     col = {s: STAGES.index(s) for s in ("gripped", "lifted", "fell")}
-    print("  share  controller  gripped %  lifted %  fell %  ended early %  median steps")
+    print("  share  controller  gripped %  lifted %  fell %  ended early %  median steps  start r_G")
     for share, cfg in zip(args.shares, cfgs):
         for name, controller in (("policy", pol), ("hold", None)):  # the same starts (seed) for both
             core = CarryCore(cfg, num_worlds=args.worlds, seed=args.seed + 1)
@@ -110,7 +112,8 @@ def main(argv: list[str] | None = None) -> int:
             out = run_episodes(core, controller, args.steps)
             f = out["flags"]
             print(f"  {share:5.2f}  {name:10s}  {100 * f[:, col['gripped']].mean():9.1f}  {100 * f[:, col['lifted']].mean():8.1f}"
-                  f"  {100 * f[:, col['fell']].mean():6.1f}  {100 * out['early'].mean():13.1f}  {np.median(out['length']):12.0f}")
+                  f"  {100 * f[:, col['fell']].mean():6.1f}  {100 * out['early'].mean():13.1f}  {np.median(out['length']):12.0f}"
+                  f"  {out['start_reward'].mean():9.3f}")
     return 0
 
 
