@@ -318,38 +318,35 @@ class AmpTrainer:
                 self._ahead_pool = ThreadPoolExecutor(1, thread_name_prefix="collect-ahead")
             self._ahead = self._ahead_pool.submit(self._collect)
         self._check_batch(td)
+        info, obs = td.get((GROUP, "info")), td.get((GROUP, "observation"))
+        observe_mass = bool(cfg.env_kwargs.get("observe_mass", False))
+        # the episodes' SPEC §6 stages so far, for the lift prior's rows and the anchor's free walk rows
+        stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1) \
+            if self.lift_prior is not None or (self.anchor is not None and cfg.anchor_free_radius > 0) else None
         if self.lift_prior is not None:  # the clip's action at each grip-start step (amp/lift_prior.py)
-            info = td.get((GROUP, "info"))
-            stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1)
             # the hands hold the grip: within SPEC §6's radius now, or the episode gripped already
             gripping = (info.get("grip_distance") <= StageLimits.grip_radius) \
                 | stages[..., STAGES.index("gripped")].bool()
             # the root at its stand point (SPEC §6's reach radius), for the rows that read it
-            near = near_stand_rows(td.get((GROUP, "observation")), StageLimits.reach_radius,
-                                   bool(cfg.env_kwargs.get("observe_mass", False))) \
+            near = near_stand_rows(obs, StageLimits.reach_radius, observe_mass) \
                 if cfg.lift_prior_rows in NEAR_STAND_ROWS else None
             action, mask = self.lift_prior.targets(info.get("start_type"), info.get("episode_step"),
                                                    info.get("amp_obs"), near, gripping=gripping, stages=stages)
             td.set(PRIOR_ACTION_KEY, action)
             td.set(PRIOR_MASK_KEY, mask)
         if self.put_prior is not None:  # the lift read backwards where the handle is over its target place
-            info = td.get((GROUP, "info"))
-            near = near_target_rows(td.get((GROUP, "observation")), cfg.put_prior_radius,
-                                    bool(cfg.env_kwargs.get("observe_mass", False)))
+            near = near_target_rows(obs, cfg.put_prior_radius, observe_mass)
             action, mask = self.put_prior.targets(info.get("start_type"), info.get("episode_step"),
                                                   info.get("amp_obs"), near)
             td.set(PUT_ACTION_KEY, action)
             td.set(PUT_MASK_KEY, mask)
 
         if self.anchor is not None:  # the frozen actor's means on the anchored start types' rows
-            action, mask = self.anchor.targets(td.get((GROUP, "observation")), td.get((GROUP, "info", "start_type")))
+            action, mask = self.anchor.targets(obs, info.get("start_type"))
             if self.lift_prior is not None:  # where the prior teaches, the run is to learn: never anchored
                 mask = mask & ~td.get(PRIOR_MASK_KEY).bool()
             if cfg.anchor_free_radius > 0:  # nor the walk's last stretch (AmpConfig.anchor_free_radius)
-                info = td.get((GROUP, "info"))
-                stages = torch.stack([info.get(k) for k in STAGE_KEYS], -1)
-                near = near_stand_rows(td.get((GROUP, "observation")), cfg.anchor_free_radius,
-                                       bool(cfg.env_kwargs.get("observe_mass", False)))
+                near = near_stand_rows(obs, cfg.anchor_free_radius, observe_mass)
                 mask = mask & ~(unlifted_walks(info.get("start_type"), stages) & near)
             td.set(ANCHOR_ACTION_KEY, action)
             td.set(ANCHOR_MASK_KEY, mask)
