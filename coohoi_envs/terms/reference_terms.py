@@ -127,6 +127,11 @@ def hands(k: Kinematics) -> np.ndarray:
     return k.body_pos[:, :, [LEFT_HAND, RIGHT_HAND]]
 
 
+def grip_distance(k: Kinematics) -> np.ndarray:
+    """(B, A) each agent's farther hand's distance from its grip point (StepResult.grip_distance)."""
+    return np.linalg.norm(hands(k) - k.grip, axis=-1).max(axis=-1)
+
+
 def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     """r_G per agent (B, A) and every term (SPEC §5); r_lift and r_carry are the team's."""
     cfg = core.cfg
@@ -146,8 +151,7 @@ def reward_terms(core: "CarryCore", k: Kinematics) -> tuple[np.ndarray, dict]:
     r_put = rewards.put_reward(k.obj_pos, k.target_pos, k.bottom, is_near, cfg.put_sharpness)
     r_stance = rewards.stance_reward(k.root_pos, heading, k.handle[1], k.handle[2][..., 0], k.handle_half[..., 0],
                                      is_lifted[:, None], cfg.stance_range, cfg.stance_sharpness,
-                                     np.linalg.norm(hands(k) - k.grip, axis=-1).max(axis=-1), cfg.stance_height,
-                                     cfg.stance_reach)
+                                     grip_distance(k), cfg.stance_height, cfg.stance_reach)
     r_g = rewards.task_reward(r_walk, r_held, r_lift[:, None], r_carry[:, None], r_face, cfg.face_weight,
                               cfg.task_weights, r_speed[:, None], cfg.carry_speed_weight, r_put[:, None], cfg.put_weight,
                               r_stance, cfg.stance_weight)
@@ -211,5 +215,5 @@ def compute_reference(core: "CarryCore", ids: Optional[np.ndarray] = None, rewar
         truncated=k.steps >= core.cfg.max_episode_steps, reason=reason,
         success=distance < core.cfg.success_radius, distance=distance, amp_obs=amp,
         bottom=k.bottom, stand_distance=stand_distance, root_speed=np.linalg.norm(k.root_vel, axis=-1),
-        grip_distance=np.linalg.norm(hands(k) - k.grip, axis=-1).max(axis=-1),
+        grip_distance=grip_distance(k),
     )
