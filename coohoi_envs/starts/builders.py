@@ -157,8 +157,9 @@ def blend_towards_reach_in(st: Start, library, face: np.ndarray, heading: np.nda
     q, a = st.qpos[:, 0], np.asarray(alpha, dtype=np.float64)
     out = q + a[:, None] * (clip - q)
     out[:, 3:7] = quat_slerp(q[:, 3:7], clip[:, 3:7], a)
-    low = lowest_foot_height(np.concatenate((q, clip, out))).reshape(3, k)
-    out[:, 2] += (1.0 - a) * low[0] + a * low[1] - low[2]
+    # heights are placement-free (root xy and yaw): the clip frame's lower foot is one number
+    low = lowest_foot_height(np.concatenate((q, out, library.qpos[first[:1]])))
+    out[:, 2] += (1.0 - a) * low[:k] + a * low[-1] - low[k:2 * k]
     st.qpos[:, 0] = out
     st.qvel[:, 0] *= (1.0 - a)[:, None]
 
