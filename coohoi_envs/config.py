@@ -376,10 +376,7 @@ def check_walk_end_blend(blend: Any) -> tuple[float, float]:
 
 def check_stance_range(spot: Any) -> tuple[float, float]:
     """``spot`` as (lo, hi) metres behind the handle's face, finite, 0 <= lo <= hi, or a ValueError naming it."""
-    if not _phase_pair(spot) or not all(math.isfinite(v) and v >= 0 for v in spot) or spot[0] > spot[1]:
-        raise ValueError(f"stance_range={spot!r} must be (lo, hi) metres behind the handle's face, 0 <= lo <= hi, "
-                         "e.g. (0.35, 0.5)")
-    return float(spot[0]), float(spot[1])
+    return check_metre_pair("stance_range", spot, "distances behind the handle's face", "(0.35, 0.5)")
 
 
 def check_metre_pair(name: str, pair: Any, what: str, example: str, strict: bool = False) -> tuple[float, float]:
