@@ -54,6 +54,31 @@ def test_resume_refuses_shape_changes_and_bad_values_with_exit_2(tmp_path, capsy
     assert torch.load(out / "checkpoint.pt", weights_only=True)["iteration"] == 1  # nothing ran
 
 
+def test_exploration_arm_log_std_sets_the_arms_sigma_over_the_rest(tmp_path, capsys):
+    """exploration_arm_log_std moves the shoulders' and elbows' fixed σ only, over
+    exploration_log_std, on a resume as on a new run; bad values exit 2 naming the field."""
+    from coohoi_envs.humanoid import DOF_NAMES
+
+    arms = torch.tensor([("shoulder" in n or "elbow" in n) for n in DOF_NAMES])
+    assert int(arms.sum()) == 8
+    out = tmp_path / "run"
+    assert _run(out, "--total-frames", "64") == 0
+    assert _run(out, "--resume", "--total-frames", "96", "--set", "exploration_log_std=-3.7",
+                "exploration_arm_log_std=-2.3") == 0
+    log_std = torch.load(out / "checkpoint.pt", weights_only=True)["models"]["policy"]["log_std"]
+    assert torch.equal(log_std[arms], torch.full((8,), -2.3)) and torch.equal(log_std[~arms], torch.full((20,), -3.7))
+    fresh = tmp_path / "fresh"  # alone: over the net's own σ
+    assert _run(fresh, "--total-frames", "32", "--set", "exploration_arm_log_std=-2") == 0
+    log_std = torch.load(fresh / "checkpoint.pt", weights_only=True)["models"]["policy"]["log_std"]
+    assert torch.equal(log_std[arms], torch.full((8,), -2.0)) and torch.equal(log_std[~arms], torch.full((20,), -2.9))
+    capsys.readouterr()
+    for bad, said in (("exploration_arm_log_std=2", "exploration_arm_log_std must be None or a number in [-10, 1]"),
+                      ("exploration_arm_log_std=-3 net.learn_log_std=True", "exploration_arm_log_std=-3 sets a fixed σ")):
+        assert _run(tmp_path / "bad", "--total-frames", "32", "--set", *bad.split()) == 2
+        err = capsys.readouterr().err
+        assert said in err and "Traceback" not in err
+
+
 def test_exploration_log_std_sets_the_fixed_sigma_and_a_resume_can_lower_it(tmp_path, capsys):
     """net.log_std_init is frozen on resume (the net's shape); exploration_log_std sets the fixed σ
     of a new run or of a resumed one over the checkpoint's, the weights continuing unchanged."""

@@ -64,6 +64,12 @@ class AmpConfig:
     # with a lower one. Session 29: under AMP's σ 0.055 carry_put gets within 0.3 m of the stand
     # point from 72 % of default starts but never stands still there, its deterministic mean 36 %
     exploration_log_std: Optional[float] = None
+    # the shoulders' and elbows' fixed log σ, over exploration_log_std (None: as the other joints).
+    # Session 35: R35E's walks that end upright at the pick-up clip's spot keep their hands 0.95 m
+    # from the grips and never move them, while from the clip's first frame (hands over the box)
+    # the same actor grips 87 %; at σ 0.025 raising the arms is hardly explored, and a larger σ on
+    # every joint stops the walk short (session 29)
+    exploration_arm_log_std: Optional[float] = None
     # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
     # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
@@ -234,12 +240,14 @@ class AmpConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 0:
                 raise ValueError(f"{name} must be an int >= 0, got {v!r}")
-        v = self.exploration_log_std
-        if v is not None:
+        for name in ("exploration_log_std", "exploration_arm_log_std"):
+            v = getattr(self, name)
+            if v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and -10 <= v <= 1):
-                raise ValueError(f"exploration_log_std must be None or a number in [-10, 1] (log σ; AMP's -2.9), got {v!r}")
+                raise ValueError(f"{name} must be None or a number in [-10, 1] (log σ; AMP's -2.9), got {v!r}")
             if self.net.learn_log_std:
-                raise ValueError(f"exploration_log_std={v!r} sets a fixed σ: it needs net.learn_log_std=False")
+                raise ValueError(f"{name}={v!r} sets a fixed σ: it needs net.learn_log_std=False")
         if not isinstance(self.bounds_loss_coeff, (int, float)) or self.bounds_loss_coeff < 0:
             raise ValueError(f"bounds_loss_coeff must be a number >= 0, got {self.bounds_loss_coeff!r}")
         if not isinstance(self.lift_prior_coeff, (int, float)) or self.lift_prior_coeff < 0:

@@ -40,7 +40,7 @@ from ..common.multi_collect import MultiProcessCollector
 from ..common.device import resolve_device
 from ..common.envs import make_env
 from ..common.logger import ProgressBar, RunLogger
-from ..common.networks import Discriminator, PolicyNet, ValueNet, make_actor, make_critic
+from ..common.networks import Discriminator, PolicyNet, ValueNet, arm_mask, make_actor, make_critic
 from ..common.normalization import RunningNorm, RunningValueNorm
 from ..common.periodic_eval import BEST_NAME, EVAL_SETTINGS, SETTING_DEFAULTS, PeriodicEvaluator, eval_starts, is_better
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
@@ -183,11 +183,15 @@ class AmpTrainer:
             self.logger = RunLogger(self.out_dir, self.iteration_count if resume else None, tensorboard)
 
     def _set_exploration_sigma(self) -> None:
-        """``exploration_log_std``, if set, as the actor's fixed log σ: called after any load, so it
-        overrides the checkpoint's σ too (shared with MAPPO, whose actor is the same PolicyNet)."""
-        if self.cfg.exploration_log_std is not None:
-            with torch.no_grad():
+        """``exploration_log_std`` and then ``exploration_arm_log_std`` (shoulders, elbows), where
+        set, as the actor's fixed log σ: called after any load, so they override the checkpoint's σ
+        too (shared with MAPPO, whose actor is the same PolicyNet)."""
+        with torch.no_grad():
+            if self.cfg.exploration_log_std is not None:
                 self.policy.log_std.fill_(float(self.cfg.exploration_log_std))
+            if self.cfg.exploration_arm_log_std is not None:
+                arms = torch.as_tensor(arm_mask(self.policy.log_std.numel()), device=self.policy.log_std.device)
+                self.policy.log_std[arms] = float(self.cfg.exploration_arm_log_std)
 
     def _setup_runtime(self, cfg: AmpConfig) -> None:
         """Config, device, torch threads, seeds and this process's env (shared with MAPPO)."""

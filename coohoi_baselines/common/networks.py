@@ -24,13 +24,22 @@ ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh, "silu": nn.SiLU}
 DISTRIBUTIONS = ("normal", "tanh_normal")
 
 
-def leg_mask(act_dim: int, what: str = "a standing init_action") -> np.ndarray:
-    """(28,) bool: the humanoid's hip, knee and ankle actions (``what`` names the caller in the error)."""
+def _joint_mask(act_dim: int, joints: tuple[str, ...], what: str) -> np.ndarray:
     from coohoi_envs.humanoid import DOF_NAMES, NUM_DOF
 
     if act_dim != NUM_DOF:
         raise ValueError(f"{what} needs the humanoid's {NUM_DOF} actions, got act_dim={act_dim}")
-    return np.array([any(j in n for j in ("hip", "knee", "ankle")) for n in DOF_NAMES])
+    return np.array([any(j in n for j in joints) for n in DOF_NAMES])
+
+
+def leg_mask(act_dim: int, what: str = "a standing init_action") -> np.ndarray:
+    """(28,) bool: the humanoid's hip, knee and ankle actions (``what`` names the caller in the error)."""
+    return _joint_mask(act_dim, ("hip", "knee", "ankle"), what)
+
+
+def arm_mask(act_dim: int, what: str = "exploration_arm_log_std") -> np.ndarray:
+    """(28,) bool: the humanoid's shoulder and elbow actions (``what`` names the caller in the error)."""
+    return _joint_mask(act_dim, ("shoulder", "elbow"), what)
 
 
 def _standing_action(act_dim: int, legs_only: bool = False) -> torch.Tensor:
