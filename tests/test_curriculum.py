@@ -130,13 +130,13 @@ def test_bad_config_is_a_clear_error(kw, match):
 
 
 # ---------------------------------------------------------------- the trainer's use of it
-def _tiny_curriculum(**kw):
+def _tiny_curriculum(approach: float = 0.4, **kw):
     from coohoi_baselines.amp.config import preset
 
     env = {"max_episode_steps": 6, "agent_distance": (1.0, 2.0), "target_distance": (1.0, 2.0),
            "layout": "aligned", "handle": "facing"}
     return preset("tiny", env_kwargs=env, seed=2, curriculum={"enabled": True, "smoothing": 0.0, "min_episodes": 1,
-                                                              "approach_scale_start": 0.4},
+                                                              "approach_scale_start": approach},
                   **kw)
 
 
@@ -159,6 +159,48 @@ def test_trainer_sets_the_mix_each_iteration_and_resumes_it(tmp_path):
     assert again.env.core.holding_target_scale == tr.env.core.holding_target_scale == tr.curriculum.target_scale
     assert m["curriculum/approach_scale"] == tr.curriculum.approach_scale
     assert again.env.core.approach_scale == tr.env.core.approach_scale == tr.curriculum.approach_scale
+
+
+def test_a_stored_curriculum_restarts_a_distance_whose_start_changed():
+    """restart_changed: the approach (or holding-target) distance starts again at the new config's
+    start where the stored run's config had another; the other distance and the competences the
+    mix reads keep their stored values."""
+    stored = StartCurriculum(CurriculumConfig(enabled=True, approach_scale_start=1.0, target_scale_start=1.0))
+    stored.carry, stored.reach, stored.episodes_at_approach, stored.target_scale = 0.4, 0.2, 300, 0.6
+    stored.pending["reach"] = [3.0, 5]
+    new = StartCurriculum(CurriculumConfig(enabled=True, approach_scale_start=0.05, target_scale_start=1.0))
+    new.load_state_dict(stored.state_dict())
+    assert new.approach_scale == 1.0  # load alone keeps the stored distance
+    new.restart_changed({"approach_scale_start": 1.0, "target_scale_start": 1.0})
+    assert (new.approach_scale, new.reach, new.episodes_at_approach) == (0.05, 0.0, 0)
+    assert new.pending["reach"] == [0.0, 0]
+    assert (new.carry, new.target_scale) == (0.4, 0.6)  # target_scale_start unchanged: kept
+    same = StartCurriculum(CurriculumConfig(enabled=True, approach_scale_start=1.0, target_scale_start=1.0))
+    same.load_state_dict(stored.state_dict())
+    same.restart_changed({"approach_scale_start": 1.0, "target_scale_start": 1.0})
+    assert same.state_dict() == stored.state_dict()
+    old = StartCurriculum(CurriculumConfig(enabled=True, target_scale_start=0.2))
+    old.load_state_dict(stored.state_dict())
+    old.restart_changed({"target_scale_start": 1.0})
+    assert (old.carry, old.target_scale, old.episodes_at_scale, old.approach_scale) == (0.0, 0.2, 0, 1.0)
+    old.restart_changed({})  # a checkpoint config without the fields: nothing restarts
+    assert old.target_scale == 0.2
+
+
+def test_a_resume_with_a_new_approach_start_walks_from_it(tmp_path):
+    """--resume --set curriculum.approach_scale_start=X: default starts begin at X of their
+    distance from the first resumed reset (the stored scale would otherwise win)."""
+    from coohoi_baselines.amp.trainer import AmpTrainer
+
+    tr = AmpTrainer(_tiny_curriculum(checkpoint_every=1, total_frames=10_000), tmp_path / "r", tensorboard=False)
+    tr.iteration()
+    tr.save()
+    again = AmpTrainer(_tiny_curriculum(0.1, checkpoint_every=1, total_frames=10_000), tmp_path / "r", resume=True,
+                       tensorboard=False)
+    assert again.curriculum.approach_scale == again.env.core.approach_scale == 0.1
+    same = AmpTrainer(_tiny_curriculum(checkpoint_every=1, total_frames=10_000), tmp_path / "r", resume=True,
+                      tensorboard=False)
+    assert same.curriculum.approach_scale == tr.curriculum.approach_scale
 
 
 def test_curriculum_refuses_worker_collection():

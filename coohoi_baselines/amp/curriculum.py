@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Optional
+from typing import Any, Mapping, Optional
 
 from coohoi_envs.config import START_TYPES
 
@@ -176,6 +176,18 @@ class StartCurriculum:
         p_lift = min(1.0, max(0.0, (self.lift if lift is None else lift) / c.lift_rate))
         return {k: (1 - p_carry) * c.mix_start[k]
                 + p_carry * ((1 - p_lift) * c.mix_carried[k] + p_lift * c.mix_lifted[k]) for k in START_KINDS}
+
+    def restart_changed(self, before: Mapping[str, Any]) -> None:
+        """After ``load_state_dict``: restart the holding-target and approach distances at this
+        config's ``target_scale_start`` / ``approach_scale_start`` where ``before`` (the stored
+        run's curriculum config) had another, their competence measured afresh."""
+        c = self.cfg
+        if "target_scale_start" in before and float(before["target_scale_start"]) != c.target_scale_start:
+            self.carry, self.target_scale, self.episodes_at_scale = 0.0, c.target_scale_start, 0
+            self.pending["carry"] = [0.0, 0]
+        if "approach_scale_start" in before and float(before["approach_scale_start"]) != c.approach_scale_start:
+            self.reach, self.approach_scale, self.episodes_at_approach = 0.0, c.approach_scale_start, 0
+            self.pending["reach"] = [0.0, 0]
 
     def state_dict(self) -> dict[str, float]:
         return {"carry": self.carry, "lift": self.lift, "target_scale": self.target_scale,

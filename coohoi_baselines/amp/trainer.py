@@ -725,6 +725,10 @@ class AmpTrainer:
         self.best_eval = best if stored == self._eval_settings() else None
         if self.curriculum is not None and ckpt.get("curriculum"):
             self.curriculum.load_state_dict(ckpt["curriculum"])
+            # a resume with --set curriculum.approach_scale_start=... (or target_scale_start) restarts
+            # that distance there: the stored one would otherwise win and the setting do nothing
+            before = ckpt.get("config", {}).get("curriculum", {})
+            self.curriculum.restart_changed(before)
             self._apply_curriculum()
         if self.cfg.anchor_coeff > 0:  # the run's first actor if the checkpoint kept it, else the resumed one
             self.anchor = ActionAnchor(self.policy, self.cfg.anchor_starts)
