@@ -70,6 +70,11 @@ class AmpConfig:
     # the same actor grips 87 %; at σ 0.025 raising the arms is hardly explored, and a larger σ on
     # every joint stops the walk short (session 29)
     exploration_arm_log_std: Optional[float] = None
+    # the arms' log σ on the rows where a walk ends at the box (amp/reach_explore.py: root within
+    # reach_explore_radius m of the stand point, box on the floor, hands off their grip points);
+    # None: off. Session 36: exploration_arm_log_std=-2.3 on every row broke the squeeze
+    reach_explore_log_std: Optional[float] = None
+    reach_explore_radius: float = 0.6
     # behaviour-cloning prior for the lift from the floor (amp/lift_prior.py): weight of the loss
     # pulling the actor's means on grip-start steps t < lift_prior_steps towards the pick-up clip's
     # lift; 0 switches it off (not in the released code). lift_prior_phase picks the clip frame:
@@ -240,7 +245,9 @@ class AmpConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 0:
                 raise ValueError(f"{name} must be an int >= 0, got {v!r}")
-        for name in ("exploration_log_std", "exploration_arm_log_std"):
+        if not isinstance(self.reach_explore_radius, (int, float)) or not 0 < self.reach_explore_radius <= 5:
+            raise ValueError(f"reach_explore_radius must be in (0, 5] m, got {self.reach_explore_radius!r}")
+        for name in ("exploration_log_std", "exploration_arm_log_std", "reach_explore_log_std"):
             v = getattr(self, name)
             if v is None:
                 continue

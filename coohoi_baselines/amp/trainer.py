@@ -46,6 +46,7 @@ from ..common.periodic_eval import BEST_NAME, EVAL_SETTINGS, SETTING_DEFAULTS, P
 from ..common.ppo import ValueNormClipPPOLoss, group_keys
 from .config import AmpConfig, adopt_checkpoint_config
 from .curriculum import START_KINDS, StartCurriculum
+from .reach_explore import reach_exploration
 from .discriminator import discriminator_loss, style_reward
 from .anchor import ActionAnchor
 from .lift_prior import NEAR_STAND_ROWS, LiftPrior, lift_prior_loss, near_stand_rows, near_target_rows, unlifted_walks
@@ -156,6 +157,8 @@ class AmpTrainer:
         # networks: one observation normaliser shared by actor and critic
         self.obs_norm = RunningNorm(obs_dim, clip=cfg.net.obs_clip)
         self.policy = PolicyNet(obs_dim, NUM_DOF, cfg.net, self.obs_norm).to(self.device)
+        self.policy.scale_rule = reach_exploration(cfg.reach_explore_log_std, cfg.reach_explore_radius, NUM_DOF,
+                                                   bool(cfg.env_kwargs.get("observe_mass", False)))
         value_norm = RunningValueNorm(shape=1) if cfg.normalize_value else None
         self.value = ValueNet(obs_dim, cfg.net, self.obs_norm, value_norm).to(self.device)
         self.disc = Discriminator(amp_dim, cfg.net).to(self.device)

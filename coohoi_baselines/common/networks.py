@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator, Optional, Sequence
+from typing import Callable, Iterator, Optional, Sequence
 
 import numpy as np
 import torch
@@ -120,6 +120,9 @@ class PolicyNet(nn.Module):
             log_std[torch.as_tensor(leg_mask(act_dim, "leg_log_std"))] = float(cfg.leg_log_std)
         self.log_std = nn.Parameter(log_std, requires_grad=cfg.learn_log_std)
         self._means: Optional[list[torch.Tensor]] = None
+        # (raw obs, scale) -> scale: a state-dependent σ read from the observation, so the PPO loss
+        # recomputes the rollout's (amp.reach_explore); not a parameter, set by the trainer
+        self.scale_rule: Optional[Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = None
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         # always float32, also under the trainer's bf16 autocast: bf16 means moved the PPO ratio by
@@ -128,7 +131,10 @@ class PolicyNet(nn.Module):
             loc = self.mlp(self.obs_norm(obs.float())).float()
         if self._means is not None:
             self._means.append(loc)
-        return loc, self.log_std.exp().expand_as(loc)
+        scale = self.log_std.exp().expand_as(loc)
+        if self.scale_rule is not None:
+            scale = self.scale_rule(obs, scale)
+        return loc, scale
 
     @contextmanager
     def recording_means(self) -> Iterator[list[torch.Tensor]]:
