@@ -12,6 +12,8 @@ of ``amp_learning.py``; the preset's own ``env_kwargs`` win):
    before the pause is not counted); the wall split into collection (of which the env's step),
    the rollout's style reward and GAE, and the updates. Both rates are total frames over total
    seconds;
+   With the curriculum on, once more under the curriculum's first start mix (the starts the
+   trainer sets, not the env config's): printed for information, the target reads the config's;
 3. *same states* (in-process collection): one more collection through the trainer, then the env
    restored to the state it started from and the same actions replayed with no policy in the
    loop: the env's time on identical states inside collection and standalone;
@@ -65,9 +67,14 @@ def cpu_name() -> str:
 
 
 @torch.no_grad()
-def env_only_fps(cfg: AmpConfig, steps: int, seed: int) -> float:
-    """Frames/s of the TorchRL env alone with uniform random actions (torch on one thread)."""
-    env = make_env(cfg.env_id, cfg.num_envs, 1, "cpu", seed, **cfg.env_kwargs)
+def env_only_fps(cfg: AmpConfig, steps: int, seed: int, start_mix: dict | None = None) -> float:
+    """Frames/s of the TorchRL env alone with uniform random actions (torch on one thread);
+    ``start_mix``: over the config's starts (the curriculum's, which the trainer sets)."""
+    kwargs = dict(cfg.env_kwargs)
+    if start_mix is not None:  # as the trainer's set_start_mix: the mix replaces init / reference_prob
+        kwargs = {k: v for k, v in kwargs.items() if k not in ("init", "reference_prob")}
+        kwargs["start_mix"] = start_mix
+    env = make_env(cfg.env_id, cfg.num_envs, 1, "cpu", seed, **kwargs)
     gen = torch.Generator().manual_seed(seed)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -256,6 +263,11 @@ def main(argv=None) -> int:
     print(f"env-only, random actions ({args.rounds + 1}/{args.rounds + 1}): {env_rates[-1]:8.0f} frames/s   {load()}")
     env_fps = len(env_rates) / sum(1.0 / x for x in env_rates)  # equal frames each: total frames / total seconds
     print(f"env-only over the run: {env_fps:.0f} frames/s (measurements {min(env_rates):.0f}–{max(env_rates):.0f})")
+    if cfg.curriculum.enabled:  # what the trainer steps: its starts, not the env config's (information only)
+        mix = {k: v for k, v in cfg.curriculum.mix_start.items() if v > 0}
+        mixed = env_only_fps(cfg, args.env_steps, args.seed, start_mix=mix)
+        print(f"env-only, random actions, the curriculum's first start mix {mix}: {mixed:.0f} frames/s "
+              f"(training / it = {r['train_fps'] / mixed:.2f}; not the target's figure)   {load()}")
     ratio = r["train_fps"] / env_fps
     ok = ratio >= args.target
     print(f"training / env-only = {ratio:.2f} (target >= {args.target:.2f}): {'met' if ok else 'NOT met'}")
