@@ -447,6 +447,7 @@ class CarryCore:
             "noise_rng": self._noise_rng.bit_generator.state,
             "near_rng": self.near_rng.bit_generator.state,
             "stages": self.stages.as_dict(),
+            "walk_ends": dict(zip(("qpos", "qvel"), self.walk_ends.entries())),
         }
 
     def set_state(self, state: dict) -> None:
@@ -469,6 +470,8 @@ class CarryCore:
         self._draw_next = int(np.asarray(state.get("draw_next", [0]))[0])
         for k, v in state.get("stages", {}).items():  # absent from snapshots older than the stage metrics
             getattr(self.stages, k)[...] = np.asarray(v)
+        if "walk_ends" in state:  # absent from snapshots older than session 36: the ring refills
+            self.walk_ends.load(state["walk_ends"]["qpos"], state["walk_ends"]["qvel"])
         self._cache_handles(np.arange(self.B))
         self.batch.forward()
         self._warnings = self._warning_totals()

@@ -60,6 +60,50 @@ def test_buffer_keeps_the_latest_capacity_states():
     assert kept == {tuple(np.round(r, 9)) for r in q[2:]}  # the oldest two were overwritten
 
 
+def test_buffer_entries_load_back_into_a_buffer_of_any_capacity():
+    rng = np.random.default_rng(2)
+    buf = WalkEndBuffer(4, 35, 34)
+    q, v = _states(rng, 6)
+    buf.add(q, v, np.zeros((6, 2)), np.zeros(6))
+    eq, ev = buf.entries()
+    np.testing.assert_array_equal(eq, q[2:])  # oldest first, the two overwritten ones gone
+    np.testing.assert_array_equal(ev, v[2:])
+    twin = WalkEndBuffer(4, 35, 34)
+    twin.load(eq, ev)
+    more_q, more_v = _states(rng, 1)  # the next write replaces the oldest in both
+    for b in (buf, twin):
+        b.add(more_q, more_v, np.zeros((1, 2)), np.zeros(1))
+    np.testing.assert_array_equal(buf.entries()[0], twin.entries()[0])
+    small = WalkEndBuffer(2, 35, 34)
+    small.load(eq, ev)
+    np.testing.assert_array_equal(small.entries()[0], q[4:])  # the latest that fit
+    empty = WalkEndBuffer(3, 35, 34)
+    empty.load(*WalkEndBuffer(3, 35, 34).entries())
+    assert empty.size == 0
+    with pytest.raises(ValueError, match="do not fit"):
+        WalkEndBuffer(3, 36, 34).load(eq, ev)
+
+
+def test_core_snapshots_keep_the_walk_end_ring():
+    """get_state / set_state carry the ring, so a resumed run's walk_end starts replay the same walks."""
+    cfg = CarryConfig(**dict(EASY, start_mix={"walk_end": 1.0}))
+    core = CarryCore(cfg, num_worlds=4, seed=4)
+    core.reset()  # an empty ring: stand-point starts
+    record_walk_ends(core, np.arange(4))
+    state = core.get_state()
+    twin = CarryCore(cfg, num_worlds=4, seed=9)
+    twin.reset()
+    twin.set_state(state)
+    np.testing.assert_array_equal(twin.walk_ends.entries()[0], core.walk_ends.entries()[0])
+    core.reset()
+    twin.reset()
+    np.testing.assert_array_equal(twin._qpos, core._qpos)  # the same walk-end starts drawn
+    old = {k: v for k, v in state.items() if k != "walk_ends"}  # a snapshot from before the ring was kept
+    fresh = CarryCore(cfg, num_worlds=4, seed=9)
+    fresh.set_state(old)
+    assert fresh.walk_ends.size == 0
+
+
 def test_handle_face_is_the_outer_face_centre_facing_the_object():
     yaw = np.array([0.0, 0.7, -2.0])
     mat = quat_to_mat(quat_from_yaw(yaw))

@@ -10,8 +10,10 @@ the handle they walked to (origin: the centre of its outer face, x towards the o
 the draw's own size and mass; the state keeps its velocities. Until a walk has ended, the rows
 start as ``stand_point`` starts.
 
-The buffer lives in the core, one per env process, and is not part of snapshots or checkpoints:
-a resumed run refills it from its first walks.
+The buffer lives in the core, one per env process, and is part of its snapshots (``CarryCore.get_state``),
+so a checkpoint keeps it: before session 36 a resumed run started with it empty, and its walk_end
+starts were stand-point starts until a walk reached (all of them in a run whose walks stopped
+reaching).
 """
 
 from __future__ import annotations
@@ -68,6 +70,23 @@ class WalkEndBuffer:
         self.qpos[slots], self.qvel[slots] = q, v
         self.added += k
         self.size = min(self.capacity, self.size + k)
+
+    def entries(self) -> tuple[np.ndarray, np.ndarray]:
+        """(size, nq), (size, nv): the kept states, oldest first, in their face frames (snapshots)."""
+        order = (self.added - self.size + np.arange(self.size)) % self.capacity
+        return self.qpos[order].copy(), self.qvel[order].copy()
+
+    def load(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Replace the contents with ``entries()``'s output (of a buffer of any capacity: the latest
+        ``capacity`` are kept), so that the next writes and draws continue as in the saved buffer."""
+        q, v = np.asarray(qpos)[-self.capacity:], np.asarray(qvel)[-self.capacity:]
+        if q.shape[1:] != self.qpos.shape[1:] or v.shape[1:] != self.qvel.shape[1:] or len(q) != len(v):
+            raise ValueError(f"walk-end states of shapes {q.shape} / {v.shape} do not fit a buffer of "
+                             f"{self.qpos.shape} / {self.qvel.shape}")
+        self.qpos[:] = 0.0
+        self.qvel[:] = 0.0
+        self.qpos[:len(q)], self.qvel[:len(q)] = q, v
+        self.size = self.added = len(q)
 
     def draw(self, rng: np.random.Generator, face_xy: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(k, nq), (k, nv): uniformly drawn states placed at faces ``face_xy`` (k, 2) / ``heading`` (k,)."""
