@@ -119,6 +119,12 @@ class CarryConfig:
     # default starts: the agent's distance beyond the spawn clearance × this (an approach curriculum:
     # short walks first; 1 = the drawn distance). Single-agent.
     approach_scale: float = 1.0
+    # a training aid, not SPEC: this share of default starts at near_approach_scale of their distance
+    # instead (drawn per episode; single-agent). Session 36: R35E walks into the box from a step away
+    # (root 0.035 m behind the face, 94 % leaning on it), and practising only such starts (R36D) cost
+    # the walk from rest at the full distance (in-run default reached 46 -> 27-34 % in 20 minutes)
+    near_approach_share: float = 0.0
+    near_approach_scale: float = 0.05
     motion_set: Any = None  # reference starts: motion-set file, a MotionLibrary, or None (the bundled mix)
     stand_offset: float = 0.2  # stand point distance outside the handle face, m
     # SPEC §5 reward: r_G = (w·(r_walk, r_held, r_lift, r_carry) + face_weight r_face
@@ -258,6 +264,12 @@ class CarryConfig:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
             raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
+        check_approach_scale(self.near_approach_scale, self.num_agents, "near_approach_scale")
+        v = self.near_approach_share
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
+            raise ValueError(f"near_approach_share must be a number in [0, 1], got {v!r}")
+        if v > 0 and self.num_agents > 1:
+            raise ValueError(f"near_approach_share={v!r} is single-agent (num_agents={self.num_agents}); use 0")
         object.__setattr__(self, "lift_phase", check_lift_phase(self.lift_phase))
         object.__setattr__(self, "grip_phase", check_grip_phase(self.grip_phase))
         object.__setattr__(self, "grip_jitter", check_grip_jitter(self.grip_jitter))
@@ -419,7 +431,8 @@ TRAINING_ONLY_FIELDS: Mapping[str, Any] = {"drop_termination": False, "lean_term
                                            "lean_starts": START_TYPES,
                                            "near_target_share": 0.0, "lift_phase": (0.0, 1.0),
                                            "grip_phase": (1.0, 1.0), "grip_jitter": (0.0, 0.0), "walk_end_capacity": 1024,
-                                           "walk_end_blend": (0.0, 0.0)}
+                                           "walk_end_blend": (0.0, 0.0), "near_approach_share": 0.0,
+                                           "near_approach_scale": 0.05}
 
 
 def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
@@ -427,11 +440,11 @@ def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_FIELDS}
 
 
-def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
+def check_approach_scale(scale: Any, num_agents: int = 1, name: str = "approach_scale") -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it (below 1 single-agent only)."""
-    scale = _check_fraction("approach_scale", scale)
-    if scale != 1 and num_agents > 1:
-        raise ValueError(f"approach_scale={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
+    scale = _check_fraction(name, scale)
+    if scale != 1 and num_agents > 1 and name == "approach_scale":
+        raise ValueError(f"{name}={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
     return scale
 
 

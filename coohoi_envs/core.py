@@ -162,7 +162,7 @@ class CarryCore:
     def seed(self, seed: Optional[int]) -> None:
         self.rng = np.random.default_rng(seed)
         self._noise_rng = np.random.default_rng(None if seed is None else seed + 1)
-        # near_target_share's and put_down starts' target draws: their own stream, so the episodes drawn
+        # near_target_share's, near_approach_share's and put_down starts' draws: their own stream, so the episodes drawn
         # (poses, boxes) are the same whatever the share, and a put_down start's pose is the lift start's
         self.near_rng = np.random.default_rng(None if seed is None else seed + 2)
         self._draws: Optional[EpisodeDraw] = None  # pre-sampled episode draws, used from _draw_next on
@@ -238,7 +238,13 @@ class CarryCore:
             types = np.asarray(_types, dtype=np.int8)
         else:
             types = self._start_types(n) if reference else np.zeros(n, dtype=np.int8)
-        bring_closer(d, np.flatnonzero(types == START_TYPES.index("default")), self.asset, self.approach_scale)
+        walks = np.flatnonzero(types == START_TYPES.index("default"))
+        share = self.cfg.near_approach_share
+        if share > 0 and walks.size:  # a training aid: some default starts a step from the box
+            near = self.near_rng.random(walks.size) < share
+            bring_closer(d, walks[near], self.asset, self.cfg.near_approach_scale)
+            walks = walks[~near]
+        bring_closer(d, walks, self.asset, self.approach_scale)
         starts = []  # (code, Start) of the worlds not starting by default
         present = np.bincount(types, minlength=len(START_TYPES))  # one pass, not one per start type
         for code, build in self._START_BUILDERS.items():

@@ -373,6 +373,34 @@ def test_approach_scale_brings_default_starts_nearer_the_stand_point():
     assert env.core.approach_scale == 0.5
 
 
+def test_near_approach_share_puts_that_share_of_default_starts_a_step_from_the_box():
+    """near_approach_share: per episode, a default start at near_approach_scale of its distance
+    beyond the clearance, the others at approach_scale; the draws are the same whatever the share,
+    and evaluation drops the aid (a training-only field)."""
+    from coohoi_envs.config import evaluation_kwargs
+    from coohoi_envs.starts.resets import spawn_clearance
+
+    def beyond(**kw):
+        core = CarryCore(CarryConfig(start_mix={"default": 1.0}, **PRESETS["easy_aligned"], **kw), num_worlds=64, seed=3)
+        core.reset()
+        r = core.idx.root_qpos[0]
+        rel = core._qpos[:, r : r + 2] - core._xpos[:, core.idx.object_body, :2]
+        return np.linalg.norm(rel, axis=1) - spawn_clearance(core.asset, core.scale)
+
+    full, half, every = beyond(), beyond(near_approach_share=0.5, near_approach_scale=0.1), beyond(near_approach_share=1.0)
+    np.testing.assert_allclose(every, 0.05 * full, atol=1e-6)  # the default near scale
+    near = np.isclose(half, 0.1 * full, atol=1e-6)
+    assert np.all(near | np.isclose(half, full, atol=1e-6))
+    assert 16 <= near.sum() <= 48  # about half of 64
+    np.testing.assert_array_equal(beyond(near_approach_share=0.0), full)
+    assert "near_approach_share" not in evaluation_kwargs({"near_approach_share": 0.5, "near_approach_scale": 0.1})
+    for bad, said in ((dict(near_approach_share=1.5), "near_approach_share must be a number in [0, 1]"),
+                      (dict(near_approach_scale=0.0), "near_approach_scale must be a number in"),
+                      (dict(num_agents=2, object="long_box", near_approach_share=0.5), "near_approach_share=0.5 is single-agent")):
+        with pytest.raises(ValueError, match=said.replace("[", r"\[").replace("]", r"\]")):
+            CarryConfig(**bad)
+
+
 def test_reference_and_holding_starts_stand_by_themselves():
     """SPEC §8 / issue 13: hold-the-pose PD keeps ≥ 90 % up for 1 s; holding keeps ≥ 90 % of boxes up."""
     ref = start_stability("reference", worlds=64, seconds=1.0, seed=0)
