@@ -79,3 +79,10 @@ def test_the_rule_reads_the_observation_and_is_off_by_default():
                       (dict(reach_explore_radius=0.0), "reach_explore_radius must be in (0, 5]")):
         with pytest.raises(ValueError, match=said.replace("(", r"\(").replace("[", r"\[").replace("]", r"\]")):
             preset("tiny", **bad)
+
+
+def test_mappo_refuses_the_reach_exploration():
+    from coohoi_baselines.mappo.config import preset as mappo_preset
+
+    with pytest.raises(ValueError, match="reach_explore_log_std=-2.0 is AMP-only"):
+        mappo_preset("tiny", reach_explore_log_std=-2.0)

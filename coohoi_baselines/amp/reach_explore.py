@@ -10,8 +10,9 @@ upper arms' contact with the box; a larger σ on every joint stops the walk shor
 So the arms' log σ is raised on the rows where reaching is what is left to learn, read from the
 observation alone (the actor's input, so the PPO loss recomputes the same σ): the root within
 ``radius`` of its stand point, the object still on the floor (the handle box's lowest vertex less
-than ``floor`` above its height at the target pose, where the object rests) and the hands not at their grip points (the nearer pairing of the two hands with the
-handle box's two side-face centres, SPEC §5's grip points, has a hand farther than ``grip_far``).
+than ``floor`` above its height at the target pose, where the object rests) and the hands not at
+their grip points (the nearer pairing of the two hands with the handle box's two side-face
+centres, SPEC §5's grip points, has a hand farther than ``grip_far``).
 Deterministic actions (evaluation, shipped policies) are the means and do not change.
 """
 

@@ -41,6 +41,8 @@ class MappoConfig(AmpConfig):
             raise ValueError(f"critic_input={self.critic_input!r}; choose 'obs+state' or 'state'")
         if self.anchor_coeff != 0:  # the MAPPO trainer builds no anchor (amp/anchor.py)
             raise ValueError(f"anchor_coeff={self.anchor_coeff!r}: the action anchor is AMP-only; leave it at 0 for MAPPO")
+        if self.reach_explore_log_std is not None:  # the MAPPO trainer sets no scale rule (amp/reach_explore.py)
+            raise ValueError(f"reach_explore_log_std={self.reach_explore_log_std!r} is AMP-only; leave it unset for MAPPO")
 
     @property
     def frames_per_iteration(self) -> int:
