@@ -61,3 +61,27 @@ def test_env_snapshot_restores_bit_exactly():
     for key in (("next", "humanoid", "observation"), ("next", "humanoid", "reward"), AMP_STACK_KEY, ("next", "done")):
         assert torch.equal(want.get(key), got.get(key)), key
     assert np.array_equal(env.core._qpos, env2.core._qpos)
+
+
+def test_env_snapshot_keeps_the_walk_end_ring():
+    """The checkpoint's env state (tensors) carries the walk-end ring, so a resumed run's walk_end
+    starts replay the same walks (docs/env.md)."""
+    from coohoi_envs.config import PRESETS
+    from coohoi_envs.starts.walk_end import record_walk_ends
+
+    kw = dict(PRESETS["easy_aligned"], start_mix={"walk_end": 0.5, "default": 0.5}, max_episode_steps=5)
+    env = make_env("CooHOI-Carry-v0", 4, seed=2, **kw)
+    env.reset()
+    record_walk_ends(env.core, np.arange(4))
+    snap = get_env_state(env)
+    assert all(isinstance(v, torch.Tensor) for v in snap["core"]["walk_ends"].values())  # weights_only-loadable
+    env2 = make_env("CooHOI-Carry-v0", 4, seed=8, **kw)
+    set_env_state(env2, snap)
+    assert np.array_equal(env2.core.walk_ends.entries()[0], env.core.walk_ends.entries()[0])
+    col, col2 = RolloutCollector(env, RandomPolicy(), amp_steps=2), RolloutCollector(env2, RandomPolicy(), amp_steps=2)
+    col2.load_state_dict(col.state_dict())
+    torch.manual_seed(3)
+    want = col.collect(12)
+    torch.manual_seed(3)
+    got = col2.collect(12)
+    assert torch.equal(want.get(("next", "humanoid", "observation")), got.get(("next", "humanoid", "observation")))
