@@ -264,7 +264,7 @@ class CarryConfig:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
             raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
-        check_approach_scale(self.near_approach_scale, self.num_agents, "near_approach_scale")
+        _check_fraction("near_approach_scale", self.near_approach_scale)  # single-agent through its share
         v = self.near_approach_share
         if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
             raise ValueError(f"near_approach_share must be a number in [0, 1], got {v!r}")
@@ -440,11 +440,11 @@ def evaluation_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_FIELDS}
 
 
-def check_approach_scale(scale: Any, num_agents: int = 1, name: str = "approach_scale") -> float:
+def check_approach_scale(scale: Any, num_agents: int = 1) -> float:
     """``scale`` as a float in (0, 1], or a ValueError naming it (below 1 single-agent only)."""
-    scale = _check_fraction(name, scale)
-    if scale != 1 and num_agents > 1 and name == "approach_scale":
-        raise ValueError(f"{name}={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
+    scale = _check_fraction("approach_scale", scale)
+    if scale != 1 and num_agents > 1:
+        raise ValueError(f"approach_scale={scale!r} is single-agent (num_agents={num_agents}); use 1.0")
     return scale
 
 
