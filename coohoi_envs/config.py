@@ -260,14 +260,13 @@ class CarryConfig:
             raise ValueError(f"walking_clips={wc!r} must be a non-empty tuple of clip names")
         object.__setattr__(self, "walking_clips", tuple(wc))
         check_holding_target_scale(self.holding_target_scale)
-        v = self.near_target_share
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
-            raise ValueError(f"near_target_share must be a number in [0, 1], got {v!r}")
+        for name in ("near_target_share", "near_approach_share"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
+                raise ValueError(f"{name} must be a number in [0, 1], got {v!r}")
         check_approach_scale(self.approach_scale, self.num_agents)
         _check_fraction("near_approach_scale", self.near_approach_scale)  # single-agent through its share
         v = self.near_approach_share
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
-            raise ValueError(f"near_approach_share must be a number in [0, 1], got {v!r}")
         if v > 0 and self.num_agents > 1:
             raise ValueError(f"near_approach_share={v!r} is single-agent (num_agents={self.num_agents}); use 0")
         object.__setattr__(self, "lift_phase", check_lift_phase(self.lift_phase))
