@@ -14,6 +14,15 @@ def _run(out, *extra):
     return main(BASE + ["--out", str(out), *extra])
 
 
+def _assert_refused(tmp_path, capsys, cases):
+    """Each (``--set`` fields, message) of ``cases`` exits 2 with the message and no traceback."""
+    capsys.readouterr()
+    for bad, said in cases:
+        assert _run(tmp_path / "bad", "--total-frames", "32", "--set", *bad.split()) == 2
+        err = capsys.readouterr().err
+        assert said in err and "Traceback" not in err
+
+
 def test_resume_applies_changes_and_adam_takes_the_new_rate(tmp_path, capsys):
     out = tmp_path / "run"
     assert _run(out, "--total-frames", "64", "--env-set", "max_episode_steps=6") == 0
@@ -71,12 +80,8 @@ def test_exploration_arm_log_std_sets_the_arms_sigma_over_the_rest(tmp_path, cap
     assert _run(fresh, "--total-frames", "32", "--set", "exploration_arm_log_std=-2") == 0
     log_std = torch.load(fresh / "checkpoint.pt", weights_only=True)["models"]["policy"]["log_std"]
     assert torch.equal(log_std[arms], torch.full((8,), -2.0)) and torch.equal(log_std[~arms], torch.full((20,), -2.9))
-    capsys.readouterr()
-    for bad, said in (("exploration_arm_log_std=2", "exploration_arm_log_std must be None or a number in [-10, 1]"),
-                      ("exploration_arm_log_std=-3 net.learn_log_std=True", "exploration_arm_log_std=-3 sets a fixed σ")):
-        assert _run(tmp_path / "bad", "--total-frames", "32", "--set", *bad.split()) == 2
-        err = capsys.readouterr().err
-        assert said in err and "Traceback" not in err
+    _assert_refused(tmp_path, capsys, (("exploration_arm_log_std=2", "exploration_arm_log_std must be None or a number in [-10, 1]"),
+                                       ("exploration_arm_log_std=-3 net.learn_log_std=True", "exploration_arm_log_std=-3 sets a fixed σ")))
 
 
 def test_exploration_log_std_sets_the_fixed_sigma_and_a_resume_can_lower_it(tmp_path, capsys):
@@ -97,9 +102,5 @@ def test_exploration_log_std_sets_the_fixed_sigma_and_a_resume_can_lower_it(tmp_
     assert _run(fresh, "--total-frames", "32", "--set", "exploration_log_std=-4") == 0
     new = torch.load(fresh / "checkpoint.pt", weights_only=True)["models"]["policy"]["log_std"]
     assert torch.equal(new, torch.full_like(new, -4.0))
-    capsys.readouterr()
-    for bad, said in (("exploration_log_std=3", "exploration_log_std must be None or a number in [-10, 1]"),
-                      ("exploration_log_std=-3 net.learn_log_std=True", "it needs net.learn_log_std=False")):
-        assert _run(tmp_path / "bad", "--total-frames", "32", "--set", *bad.split()) == 2
-        err = capsys.readouterr().err
-        assert said in err and "Traceback" not in err
+    _assert_refused(tmp_path, capsys, (("exploration_log_std=3", "exploration_log_std must be None or a number in [-10, 1]"),
+                                       ("exploration_log_std=-3 net.learn_log_std=True", "it needs net.learn_log_std=False")))
