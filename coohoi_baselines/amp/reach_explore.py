@@ -45,7 +45,8 @@ class ReachExploration:
 
     def grip_distance(self, obs: torch.Tensor) -> torch.Tensor:
         """(...,) m: the farther hand's distance to its grip point, the hands paired with the handle
-        box's side-face centres the nearer way round (the env's ``grip_distance`` for face handles)."""
+        box's side-face centres the nearer way round; the env's ``grip_distance`` (a fixed pairing)
+        wherever each hand is on its own side (tests: within 2 mm on start states)."""
         verts = obs[..., self._bbox].unflatten(-1, (8, 3))
         grips = torch.stack([verts[..., list(s), :].mean(-2) for s in _SIDE], dim=-2)  # (..., 2, 3)
         body = obs[..., self._body].unflatten(-1, (-1, 3))
