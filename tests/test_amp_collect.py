@@ -6,7 +6,7 @@ import pytest
 torch = pytest.importorskip("torch")
 pytest.importorskip("torchrl")
 
-from coohoi_baselines.common.collect import AMP_KEY, AMP_STACK_KEY, AmpHistory, RolloutCollector  # noqa: E402
+from coohoi_baselines.common.collect import AMP_KEY, AMP_STACK_KEY, AmpHistory, RolloutCollector, stack_steps  # noqa: E402
 from coohoi_baselines.common.env_state import get_env_state, set_env_state  # noqa: E402
 from coohoi_baselines.common.envs import make_env  # noqa: E402
 
@@ -37,6 +37,22 @@ def test_stacks_use_final_frames_and_restart_after_done():
             else:  # the same episode: frames shift by one
                 assert torch.equal(stack[b, t, :, :-1], stack[b, t - 1, :, 1:])
     assert done.any()
+
+
+def test_stack_steps_equals_torch_stack():
+    # the collector's faster stack gives torch.stack's (B, T) tensordict: keys, dtypes, values, order
+    from tensordict import TensorDict
+
+    gen = torch.Generator().manual_seed(0)
+    steps = [TensorDict({("humanoid", "observation"): torch.randn(5, 1, 7, generator=gen),
+                         ("next", "done"): torch.rand(5, 1, generator=gen) < 0.5,
+                         ("humanoid", "info", "step"): torch.randint(0, 9, (5, 1), generator=gen)}, [5])
+             for _ in range(4)]
+    got, want = stack_steps(steps), torch.stack(steps, dim=1)
+    assert type(got) is type(want) and got.batch_size == want.batch_size == torch.Size([5, 4])
+    assert set(got.keys(True, True)) == set(want.keys(True, True))
+    for key in want.keys(True, True):
+        assert got.get(key).dtype == want.get(key).dtype and torch.equal(got.get(key), want.get(key)), key
 
 
 def test_history_requires_a_transition():

@@ -95,3 +95,38 @@ def test_minibatches_of_the_selected_keys_give_the_same_update():
 def test_bad_adam_impl_is_named():
     with pytest.raises(ValueError, match="adam_impl='sgd'"):
         preset("tiny", adam_impl="sgd")
+
+
+@pytest.mark.parametrize("distribution", ["normal", "tanh_normal"])
+def test_actor_module_matches_tensordict_module_and_skips_from_any(distribution, monkeypatch):
+    # the actor's policy module writes what TensorDictModule would (same keys, values, samples and
+    # state-dict keys), without TensorDict.from_any: in tensordict 0.14 that searches sys.path for
+    # pandas on every output of every collection step (issue 15)
+    from tensordict import TensorDict
+    from tensordict.nn import TensorDictModule
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+    from torchrl.modules import IndependentNormal, ProbabilisticActor, TanhNormal
+
+    from coohoi_baselines.common.networks import NetConfig, PolicyNet, make_actor
+
+    policy = PolicyNet(298, 28, NetConfig(actor_hidden=(32,), distribution=distribution))
+    actor = make_actor(policy, distribution=distribution)
+    g = (GROUP,)
+    dist, kw = (IndependentNormal, {"tanh_loc": False}) if distribution == "normal" else (TanhNormal, {"low": -1.0, "high": 1.0})
+    reference = ProbabilisticActor(
+        TensorDictModule(policy, in_keys=[g + ("observation",)], out_keys=[g + ("loc",), g + ("scale",)]),
+        in_keys={"loc": g + ("loc",), "scale": g + ("scale",)}, out_keys=[g + ("action",)], distribution_class=dist,
+        distribution_kwargs=kw, return_log_prob=True, log_prob_key=g + ("action_log_prob",))
+    assert list(actor.state_dict()) == list(reference.state_dict())
+    td = TensorDict({g + ("observation",): torch.randn(16, 1, 298)}, [16])
+    for kind in (ExplorationType.RANDOM, ExplorationType.DETERMINISTIC):
+        with set_exploration_type(kind), torch.no_grad():
+            torch.manual_seed(3)
+            want = reference(td.clone())
+            torch.manual_seed(3)
+            with monkeypatch.context() as m:
+                m.setattr(TensorDict, "from_any", classmethod(lambda cls, *a, **k: pytest.fail("from_any called")))
+                got = actor(td.clone())
+        assert sorted(got.keys(True, True)) == sorted(want.keys(True, True))
+        for key in want.keys(True, True):
+            assert torch.equal(got.get(key), want.get(key)), (kind, key)

@@ -18,7 +18,7 @@ import time
 from typing import Any, Optional
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import LazyStackedTensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -40,6 +40,13 @@ def check_finite(name: str, x: torch.Tensor) -> None:
         idx = tuple(int(i) for i in bad.nonzero()[0])
         raise NonFiniteError(f"{name} holds {int(bad.sum())} non-finite value(s) (first at index {idx}: "
                              f"{x[idx].item()}); refusing to update the networks with it")
+
+
+def stack_steps(steps: list[TensorDictBase]) -> TensorDictBase:
+    """The (B, T) tensordict of T (B,) steps: ``torch.stack(steps, 1)``'s result, built as a lazy
+    stack made contiguous, in about half its time (10 vs 19 ms for 32 steps of 64 worlds on a loaded
+    core: collection's overhead beside the env, issue 15)."""
+    return LazyStackedTensorDict.lazy_stack(steps, dim=1).contiguous()
 
 
 class AmpHistory:
@@ -123,7 +130,7 @@ class RolloutCollector:
                 td, self.td = self.env.step_and_maybe_reset(td)
                 self.env_seconds += time.perf_counter() - t0
                 steps.append(td)
-        out = torch.stack(steps, dim=1)
+        out = stack_steps(steps)
         out.set(AMP_STACK_KEY, self.history.stack_trajectory(out, self.td.get(AMP_KEY)))
         return out
 

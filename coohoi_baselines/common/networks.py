@@ -14,7 +14,8 @@ from typing import Callable, Iterator, Optional, Sequence
 
 import numpy as np
 import torch
-from tensordict.nn import TensorDictModule
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.modules import IndependentNormal, ProbabilisticActor, TanhNormal, ValueOperator
 
@@ -190,12 +191,35 @@ class Discriminator(nn.Module):
         return [m.weight for m in self.mlp if isinstance(m, nn.Linear)]
 
 
+class PolicyModule(TensorDictModuleBase):
+    """``policy`` reading ``obs_key`` and writing its (loc, scale) to ``loc_key`` / ``scale_key``.
+
+    What ``TensorDictModule(policy, in_keys, out_keys)`` does, with the outputs set directly:
+    tensordict 0.14's ``TensorDictModule`` passes each output through ``TensorDict.from_any``, which
+    for a plain tensor ends in ``importlib.util.find_spec("pandas")``, a search of ``sys.path`` on
+    every call where pandas is not installed (~80 µs an output, loaded core). The actor runs once
+    per collection step, so this is collection's overhead, not the env's (issue 15). The wrapped
+    net stays at ``.module``, as in ``TensorDictModule``, so state-dict keys are unchanged.
+    """
+
+    def __init__(self, policy: nn.Module, obs_key, loc_key, scale_key) -> None:
+        super().__init__()
+        self.module = policy
+        self.in_keys, self.out_keys = [obs_key], [loc_key, scale_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        loc, scale = self.module(tensordict.get(self.in_keys[0]))
+        tensordict.set(self.out_keys[0], loc)
+        tensordict.set(self.out_keys[1], scale)
+        return tensordict
+
+
 def make_actor(policy: PolicyNet, obs_key=("humanoid", "observation"), action_key=("humanoid", "action"),
                distribution: str = "normal") -> ProbabilisticActor:
     """TorchRL actor: writes ``action``, ``loc``, ``scale`` and ``action_log_prob`` beside ``action_key``."""
     prefix = action_key[:-1] if isinstance(action_key, tuple) else ()
     loc_key, scale_key = prefix + ("loc",), prefix + ("scale",)
-    module = TensorDictModule(policy, in_keys=[obs_key], out_keys=[loc_key, scale_key])
+    module = PolicyModule(policy, obs_key, loc_key, scale_key)
     dist = IndependentNormal if distribution == "normal" else TanhNormal
     kwargs = {"tanh_loc": False} if distribution == "normal" else {"low": -1.0, "high": 1.0}
     return ProbabilisticActor(
