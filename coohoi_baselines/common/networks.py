@@ -14,7 +14,7 @@ from typing import Callable, Iterator, Optional, Sequence
 
 import numpy as np
 import torch
-from tensordict import TensorDictBase
+from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.modules import IndependentNormal, ProbabilisticActor, TanhNormal, ValueOperator
@@ -202,7 +202,7 @@ class PolicyModule(TensorDictModuleBase):
     net stays at ``.module``, as in ``TensorDictModule``, so state-dict keys are unchanged.
     """
 
-    def __init__(self, policy: nn.Module, obs_key, loc_key, scale_key) -> None:
+    def __init__(self, policy: nn.Module, obs_key: NestedKey, loc_key: NestedKey, scale_key: NestedKey) -> None:
         super().__init__()
         self.module = policy
         self.in_keys, self.out_keys = [obs_key], [loc_key, scale_key]
