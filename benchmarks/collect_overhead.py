@@ -34,7 +34,7 @@ from benchmarks.amp_learning import easy_env_kwargs  # noqa: E402
 from coohoi_baselines.amp.config import PRESETS, preset  # noqa: E402
 from coohoi_baselines.amp.trainer import AmpTrainer  # noqa: E402
 from coohoi_baselines.common import collect  # noqa: E402
-from coohoi_baselines.common.collect import AMP_KEY, GROUP  # noqa: E402
+from coohoi_baselines.common.collect import GROUP  # noqa: E402
 
 
 def tensordict_module_actor(policy: torch.nn.Module):
@@ -50,27 +50,28 @@ def tensordict_module_actor(policy: torch.nn.Module):
         log_prob_key=g + ("action_log_prob",))
 
 
-@torch.no_grad()
 def split_once(col: collect.RolloutCollector, horizon: int) -> dict[str, float]:
-    """One collection as ``RolloutCollector.collect`` runs it, its parts timed."""
-    from torchrl.envs.utils import ExplorationType, set_exploration_type
+    """One ``RolloutCollector.collect`` with its policy calls, stack and AMP history timed (the
+    collector's own code path, its parts wrapped for the call)."""
+    parts = dict.fromkeys(("policy", "stack", "history"), 0.0)
 
-    parts = dict.fromkeys(("policy", "env", "stack", "history"), 0.0)
-    steps = []
-    with set_exploration_type(ExplorationType.RANDOM):
-        for _ in range(horizon):
+    def timed(fn, key):
+        def call(*a, **kw):
             t0 = time.perf_counter()
-            td = col.policy(col.td)
-            t1 = time.perf_counter()
-            td, col.td = col.env.step_and_maybe_reset(td)
-            parts["policy"] += t1 - t0
-            parts["env"] += time.perf_counter() - t1
-            steps.append(td)
-    t0 = time.perf_counter()
-    out = collect.stack_steps(steps)
-    t1 = time.perf_counter()
-    col.history.stack_trajectory(out, col.td.get(AMP_KEY))
-    parts["stack"], parts["history"] = t1 - t0, time.perf_counter() - t1
+            try:
+                return fn(*a, **kw)
+            finally:
+                parts[key] += time.perf_counter() - t0
+        return call
+
+    policy, stack, history = col.policy, collect.stack_steps, col.history.stack_trajectory
+    col.policy, collect.stack_steps = timed(policy, "policy"), timed(stack, "stack")
+    col.history.stack_trajectory = timed(history, "history")
+    try:
+        col.collect(horizon)
+    finally:
+        col.policy, collect.stack_steps = policy, stack
+        del col.history.stack_trajectory  # back to the class's method
     return parts
 
 
@@ -111,7 +112,7 @@ def main(argv=None) -> int:
         a = np.median(np.asarray(v), axis=0)
         print(f"{k:17s} collection median {a[0]:.3f} s: env step {a[1]:.3f} s, the rest {a[2]:.4f} s")
     med = {k: float(np.median([s[k] for s in splits])) for k in splits[0]}
-    print("today's, the rest split (median s): " + ", ".join(f"{k} {v:.4f}" for k, v in med.items() if k != "env"))
+    print("today's, the rest split (median s): " + ", ".join(f"{k} {v:.4f}" for k, v in med.items()))
     return 0
 
 

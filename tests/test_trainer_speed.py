@@ -127,6 +127,6 @@ def test_actor_module_matches_tensordict_module_and_skips_from_any(distribution,
             with monkeypatch.context() as m:
                 m.setattr(TensorDict, "from_any", classmethod(lambda cls, *a, **k: pytest.fail("from_any called")))
                 got = actor(td.clone())
-        assert sorted(got.keys(True, True)) == sorted(want.keys(True, True))
+        assert set(got.keys(True, True)) == set(want.keys(True, True))
         for key in want.keys(True, True):
             assert torch.equal(got.get(key), want.get(key)), (kind, key)
